@@ -1,0 +1,72 @@
+"""Learning curves (return against env steps, mean ± sd over seeds) and world-model losses over training."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from embody.analysis.slopes import BODY_COLOURS  # noqa: E402
+
+
+@dataclass(frozen=True)
+class Curve:
+    """Mean ± sd of a quantity over seeds on a common step grid."""
+
+    steps: np.ndarray
+    mean: np.ndarray
+    sd: np.ndarray
+    n: int
+
+
+def seed_band(series: Sequence[tuple[np.ndarray, np.ndarray]], n_grid: int = 200) -> Curve:
+    """Interpolate each seed's (steps, values) onto a common grid and take mean ± sd across seeds.
+
+    The grid spans the steps that every seed reached, so that no seed is extrapolated; when the seeds share no
+    span (e.g. each has one point), it spans all of them and np.interp holds the end values.
+    """
+    series = [(np.asarray(s, float), np.asarray(v, float)) for s, v in series if len(s)]
+    if not series:
+        raise ValueError("seed_band needs at least one non-empty series")
+    lo, hi = max(s[0] for s, _ in series), min(s[-1] for s, _ in series)
+    if hi <= lo:
+        lo, hi = min(s[0] for s, _ in series), max(s[-1] for s, _ in series)
+    grid = np.linspace(lo, hi, n_grid) if hi > lo else np.array([lo])
+    values = np.stack([np.interp(grid, s, v) for s, v in series])
+    sd = values.std(axis=0, ddof=1) if len(series) > 1 else np.zeros(len(grid))
+    return Curve(grid, values.mean(axis=0), sd, len(series))
+
+
+def _band(ax: plt.Axes, curve: Curve, colour: str, label: str) -> None:
+    ax.plot(curve.steps, curve.mean, color=colour, label=f"{label} (n={curve.n})")
+    ax.fill_between(curve.steps, curve.mean - curve.sd, curve.mean + curve.sd, color=colour, alpha=0.2)
+
+
+def plot_learning_curves(panels: Mapping[str, Mapping[str, tuple[str, Curve]]]) -> Figure:
+    """One panel per speed (e.g. 'walking 1.5 m/s'), each mapping a group to (body, return curve)."""
+    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.6), squeeze=False)
+    for ax, (title, groups) in zip(axes[0], panels.items(), strict=True):
+        for group, (body, curve) in groups.items():
+            _band(ax, curve, BODY_COLOURS.get(body, "tab:gray"), group)
+        ax.set(title=title, xlabel="env steps", ylabel="episode return")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_losses(losses: Mapping[str, Mapping[str, tuple[str, Curve]]]) -> Figure:
+    """One panel per loss tag, each mapping a group to (body, loss curve over seeds)."""
+    fig, axes = plt.subplots(1, len(losses), figsize=(4.5 * len(losses), 3.4), squeeze=False)
+    for ax, (tag, groups) in zip(axes[0], losses.items(), strict=True):
+        for group, (body, curve) in groups.items():
+            _band(ax, curve, BODY_COLOURS.get(body, "tab:gray"), group)
+        ax.set(title=tag, xlabel="env steps")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,104 @@
+"""Actuator energy over an episode, and the energy table compared with the paper.
+
+The paper reports "the amount of work by the actuators" over a 25 s episode without saying whether negative work
+counts. Both are computed: Σ|P|·dt (the one compared with the paper's numbers) and positive work Σmax(P, 0)·dt.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+# The paper's Results: mean ± sd over 10 learning results, kJ per 25 s episode, keyed by target speed (m/s).
+PAPER_ENERGY_KJ: dict[float, dict[str, tuple[float, float]]] = {
+    1.5: {"passive": (17.0, 4.7), "torque": (63.6, 20.0)},
+    2.5: {"passive": (16.5, 2.8), "torque": (154.9, 6.5)},
+}
+
+
+@dataclass(frozen=True)
+class EpisodeEnergy:
+    """Actuator energy of one episode in kJ."""
+
+    abs_kj: float
+    positive_kj: float
+
+
+def energy_from_work(work_abs: np.ndarray, work_pos: np.ndarray) -> EpisodeEnergy:
+    """Energy from per-step work arrays in J, shape (T,) or (T, n_act): summed over steps and actuators."""
+    return EpisodeEnergy(float(np.sum(work_abs)) / 1000.0, float(np.sum(work_pos)) / 1000.0)
+
+
+def energy_from_power(power: np.ndarray, dt: float) -> EpisodeEnergy:
+    """Energy from actuator power in W, shape (T,) or (T, n_act), held constant over each step of dt seconds."""
+    power = np.asarray(power, dtype=float)
+    return EpisodeEnergy(
+        float(np.sum(np.abs(power)) * dt) / 1000.0,
+        float(np.sum(np.clip(power, 0.0, None)) * dt) / 1000.0,
+    )
+
+
+@dataclass(frozen=True)
+class EnergyRow:
+    """One line of the energy table: one run group (a body at a target speed), one value per run."""
+
+    group: str
+    speed: float
+    body: str
+    abs_kj: tuple[float, float]
+    positive_kj: tuple[float, float]
+    n_runs: int
+
+
+def mean_sd(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and sample standard deviation (ddof 1; 0 for a single value); NaN for no values."""
+    arr = np.asarray(values, dtype=float)
+    if arr.size == 0:
+        return (float("nan"), float("nan"))
+    return (float(arr.mean()), float(arr.std(ddof=1)) if arr.size > 1 else 0.0)
+
+
+def energy_row(group: str, speed: float, body: str, per_run: Sequence[EpisodeEnergy]) -> EnergyRow:
+    """Summarise one energy value per run into mean ± sd."""
+    return EnergyRow(
+        group=group,
+        speed=speed,
+        body=body,
+        abs_kj=mean_sd([e.abs_kj for e in per_run]),
+        positive_kj=mean_sd([e.positive_kj for e in per_run]),
+        n_runs=len(per_run),
+    )
+
+
+def _pm(value: tuple[float, float]) -> str:
+    return "—" if np.isnan(value[0]) else f"{value[0]:.1f} ± {value[1]:.1f}"
+
+
+def energy_table_markdown(rows: Sequence[EnergyRow]) -> str:
+    """The energy table as Markdown, with the paper's values beside and the passive/torque ratio per speed.
+
+    The ratio is given where a speed has exactly one passive and one torque group.
+    """
+    lines = [
+        "| group | v_d (m/s) | body | runs | Σ\\|P\\|dt (kJ) — compared with paper | positive work (kJ) "
+        "| paper Σ (kJ) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in sorted(rows, key=lambda r: (r.speed, r.body, r.group)):
+        paper = PAPER_ENERGY_KJ.get(row.speed, {}).get(row.body)
+        lines.append(
+            f"| {row.group} | {row.speed:g} | {row.body} | {row.n_runs} | {_pm(row.abs_kj)} | {_pm(row.positive_kj)} "
+            f"| {_pm(paper) if paper else '—'} |"
+        )
+    for speed in sorted({r.speed for r in rows}):
+        at_speed = [r for r in rows if r.speed == speed]
+        by_body = {r.body: r for r in at_speed}
+        if sorted(r.body for r in at_speed) == ["passive", "torque"]:
+            torque = by_body["torque"].abs_kj[0]
+            ratio = f"{by_body['passive'].abs_kj[0] / torque:.2f}" if torque > 0 else "—"
+            paper = PAPER_ENERGY_KJ.get(speed)
+            paper_ratio = f"{paper['passive'][0] / paper['torque'][0]:.2f}" if paper else "—"
+            lines.append(f"| passive/torque ratio | {speed:g} | | | {ratio} | | {paper_ratio} |")
+    return "\n".join(lines)

@@ -1,0 +1,61 @@
+"""Frame strips: snapshots of an episode and the world model's open-loop predictions (real above imagined)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import imageio.v2 as imageio  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+
+def pick_frames(n_total: int, n: int) -> np.ndarray:
+    """`n` evenly spaced frame indices out of `n_total` (all of them when there are fewer)."""
+    return np.unique(np.linspace(0, n_total - 1, min(n, n_total)).round().astype(int))
+
+
+def _show(ax: plt.Axes, frame: np.ndarray) -> None:
+    ax.imshow(frame, cmap="gray" if frame.ndim == 2 else None, vmin=0, vmax=255)
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def snapshot_strip(frames: np.ndarray, dt: float, n: int = 8, title: str = "") -> Figure:
+    """A row of `n` frames evenly spaced over the episode, each labelled with its time."""
+    idx = pick_frames(len(frames), n)
+    fig, axes = plt.subplots(1, len(idx), figsize=(1.6 * len(idx), 2.0), squeeze=False)
+    for ax, i in zip(axes[0], idx, strict=True):
+        _show(ax, frames[i])
+        ax.set_title(f"{i * dt:.2f} s", fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def openloop_strip(real: np.ndarray, imagined: np.ndarray, context: int, n: int = 10, title: str = "") -> Figure:
+    """Real frames above the world model's frames; the first `context` frames were observed, the rest imagined."""
+    idx = pick_frames(len(real), n)
+    fig, axes = plt.subplots(2, len(idx), figsize=(1.4 * len(idx), 3.2), squeeze=False)
+    for col, i in enumerate(idx):
+        _show(axes[0][col], real[i])
+        _show(axes[1][col], imagined[i])
+        axes[0][col].set_title(f"t={i}{' (ctx)' if i < context else ''}", fontsize=7)
+    axes[0][0].set_ylabel("real")
+    axes[1][0].set_ylabel("model")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def write_openloop_video(real: np.ndarray, imagined: np.ndarray, path: Path, fps: int = 20) -> Path:
+    """An mp4 with real (top) and imagined (bottom) frames stacked, upscaled ×4 so players accept 64 px frames."""
+    stacked = np.concatenate([real, imagined], axis=1)
+    if stacked.ndim == 3:
+        stacked = np.repeat(stacked[..., None], 3, axis=-1)
+    stacked = stacked.repeat(4, axis=1).repeat(4, axis=2).astype(np.uint8)
+    imageio.mimwrite(path, list(stacked), fps=fps, macro_block_size=16)
+    return path

@@ -1,0 +1,347 @@
+"""The report: groups runs by recipe name, draws every figure of the paper's Results, and writes report.md/html.
+
+Each section reads what the runs hold; what is absent (no eval/, no TensorBoard losses, no human curve for a
+joint) is listed in the report rather than skipped in silence.
+"""
+
+from __future__ import annotations
+
+import html
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from embody.analysis import curves, energy, gait, human, limit_cycles, media, slopes  # noqa: E402
+from embody.analysis.rundata import Run, find_runs, load_npz, read_losses  # noqa: E402
+
+FINAL_EPISODES = 3  # episodes at each end of training for the recurrence rate and the metrics.csv energy
+UMAP_EPISODES = 12  # saved episodes per UMAP panel, evenly spread over training
+EXPECTED_LOSSES = ("reconstruction", "reward", "kl")
+HumanRefs = str | Path | Mapping[str, str | Path] | None
+
+
+def _table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def _pm(values: Sequence[float], fmt: str = ".2f") -> str:
+    mean, sd = energy.mean_sd([v for v in values if np.isfinite(v)])
+    return "—" if np.isnan(mean) else f"{mean:{fmt}} ± {sd:{fmt}}"
+
+
+def _speed_title(speed: float) -> str:
+    return f"{human.gait_of_speed(speed)} {speed:g} m/s"
+
+
+class _Report:
+    """Accumulates Markdown sections and figure files for one report directory."""
+
+    def __init__(self, out_dir: Path) -> None:
+        self.out = out_dir
+        self.md: list[str] = []
+        self.missing: list[str] = []
+        self.figures: list[str] = []
+
+    def save(self, fig: Figure, name: str, caption: str) -> None:
+        fig.savefig(self.out / name, dpi=100)
+        plt.close(fig)
+        self.figures.append(name)
+        self.md.append(f"![{caption}]({name})\n\n*{caption}*\n")
+
+    def section(self, title: str, *paragraphs: str) -> None:
+        self.md.append(f"## {title}\n")
+        self.md.extend(p + "\n" for p in paragraphs)
+
+
+def _typical_episode(run: Run) -> dict[str, np.ndarray] | None:
+    """Level-ground eval episode 0 if it has joint angles and contacts, else the last saved training episode."""
+    level = run.eval_slopes().get(0, [])
+    candidates = [load_npz(level[0])] if level else []
+    files = run.episode_files()
+    candidates += [load_npz(files[-1])] if files else []
+    for ep in candidates:
+        if {"joint_angles", "foot_joint", "contacts"} <= ep.keys():
+            return ep
+    return None
+
+
+def _human_reference(speed: float, user: HumanRefs) -> human.HumanReference:
+    """The packaged reference for the gait, with the user's joints (for that gait or for all) replacing its own."""
+    gait_name = human.gait_of_speed(speed)
+    ref = human.builtin_reference(gait_name)
+    if user is None:
+        return ref
+    paths = {"walking": user, "running": user} if isinstance(user, str | Path) else user
+    return ref.merged_with(human.load_reference(paths[gait_name])) if gait_name in paths else ref
+
+
+def _learning_curves(rep: _Report, groups: dict[str, list[Run]]) -> None:
+    panels: dict[str, dict[str, tuple[str, curves.Curve]]] = {}
+    for name, runs in groups.items():
+        series = [(r.metrics["env_step"], r.metrics["return"]) for r in runs if len(r.metrics.get("return", []))]
+        if series:
+            panels.setdefault(_speed_title(runs[0].speed), {})[name] = (runs[0].body, curves.seed_band(series))
+        else:
+            rep.missing.append(f"{name}: metrics.csv has no episodes, no learning curve")
+    rep.section("Learning curves", "Episode return against env steps, mean ± sd over seeds (paper Fig. 3).")
+    if panels:
+        rep.save(curves.plot_learning_curves(panels), "learning_curves.png", "Learning curves: passive red, torque blue")
+
+
+def _world_model(rep: _Report, groups: dict[str, list[Run]]) -> None:
+    rep.section("World model", "Losses over training from TensorBoard, mean ± sd over seeds.")
+    losses: dict[str, dict[str, tuple[str, curves.Curve]]] = {}
+    for name, runs in groups.items():
+        per_run = [lr for r in runs if (lr := read_losses(r.path / "tb"))]
+        tags = sorted({t for lr in per_run for t in lr})
+        for tag in tags:
+            band = curves.seed_band([lr[tag] for lr in per_run if tag in lr])
+            losses.setdefault(tag, {})[name] = (runs[0].body, band)
+        absent = [k for k in EXPECTED_LOSSES if not any(k in t for t in tags)]
+        if absent:
+            rep.missing.append(f"{name}: no TensorBoard loss tags for {', '.join(absent)} (looked for 'loss/' tags)")
+    if losses:
+        rep.save(curves.plot_losses(losses), "world_model_losses.png", "World-model losses over training")
+    for name, runs in groups.items():
+        run = next((r for r in runs if (r.path / "eval" / "openloop.npz").is_file()), None)
+        if run is None:
+            rep.missing.append(f"{name}: no eval/openloop.npz, no open-loop predictions")
+            continue
+        data = load_npz(run.path / "eval" / "openloop.npz")
+        context = int(data.get("context", 5))
+        fig = media.openloop_strip(data["real"], data["imagined"], context, title=f"{name} ({run.path.name})")
+        rep.save(fig, f"openloop_{name}.png", f"{name}: real (top) and imagined (bottom) from {context} context frames")
+        media.write_openloop_video(data["real"], data["imagined"], rep.out / f"openloop_{name}.mp4")
+        rep.md.append(f"[open-loop video]({f'openloop_{name}.mp4'})\n")
+
+
+def _limit_cycles(rep: _Report, groups: dict[str, list[Run]]) -> None:
+    panels: dict[str, limit_cycles.Projection] = {}
+    rows = []
+    for name, runs in groups.items():
+        first, final = [], []
+        for run in runs:
+            files = run.episode_files()
+            eps = [load_npz(f) for f in files[:FINAL_EPISODES] + files[-FINAL_EPISODES:]]
+            eps = [e for e in eps if "joint_angles" in e]
+            first += [limit_cycles.recurrence_rate(e["joint_angles"]) for e in eps[:FINAL_EPISODES]]
+            final += [limit_cycles.recurrence_rate(e["joint_angles"]) for e in eps[-FINAL_EPISODES:]]
+        if not final:
+            rep.missing.append(f"{name}: no saved episodes with joint_angles, no limit-cycle analysis")
+            continue
+        rows.append([name, runs[0].body, len(runs), _pm(first, ".3f"), _pm(final, ".3f")])
+        run = runs[0]
+        files = run.episode_files()
+        chosen = [files[i] for i in media.pick_frames(len(files), UMAP_EPISODES)]
+        eps = [(f, load_npz(f)) for f in chosen]
+        eps = [(f, e) for f, e in eps if "joint_angles" in e]
+        steps = [run.episode_env_step(f, e) for f, e in eps]
+        panels[f"{name} ({run.path.name})"] = limit_cycles.project_episodes([e["joint_angles"] for _, e in eps], steps)
+    rep.section(
+        "Limit cycles",
+        "UMAP projection of the 6 joint angles of episodes saved across training, coloured by training progress "
+        "(paper Fig. 4; one seed per group). Recurrence rate: fraction of state pairs at least 20 steps (1 s) "
+        "apart that lie within ε = 0.4·√6 after z-scoring each joint, per episode, mean ± sd over the first and "
+        "the last "
+        f"{FINAL_EPISODES} saved episodes of every seed. Higher = more periodic; a robot standing still scores 1.",
+    )
+    if rows:
+        rep.md.append(_table(["group", "body", "runs", "recurrence, first episodes", "recurrence, final episodes"], rows))
+    if panels:
+        rep.save(limit_cycles.plot_limit_cycles(panels), "limit_cycles.png", "Trajectories across training (UMAP)")
+
+
+def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
+    rep.section(
+        "Gait",
+        "Gait cycle = right-foot strike to the next (rising edges of the right contact, 1-step flickers ignored). "
+        "Joint curves: right leg, mean ± sd over the last 5 strides of a typical episode (level-ground eval "
+        "episode 0, else the last saved training episode); foot angle = ankle + foot joint, compared with the "
+        "human ankle (paper Fig. 7).",
+    )
+    rows, ref_rows = [], []
+    for name, runs in groups.items():
+        typical = [(r, ep) for r in runs if (ep := _typical_episode(r)) is not None]
+        if not typical:
+            rep.missing.append(f"{name}: no episode with joint_angles, foot_joint and contacts, no gait analysis")
+            continue
+        periods = [gait.gait_period(gait.foot_strikes(ep["contacts"][:, 0]), float(ep["dt"])) for _, ep in typical]
+        paper = gait.PAPER_PERIOD_S.get(runs[0].speed) if runs[0].body == "passive" else None
+        rows.append([name, runs[0].body, f"{runs[0].speed:g}", len(periods),
+                     _pm([p.mean_s for p in periods], ".3f"), f"{paper:g}" if paper else "—"])
+        ref = _human_reference(runs[0].speed, user)
+        for joint in human.HUMAN_JOINTS:
+            source = ref.sources.get(joint, "**none: not compared** (no measured curve available)")
+            ref_rows.append([name, human.gait_of_speed(runs[0].speed), joint, source])
+        run, ep = typical[0]
+        dt = float(ep["dt"])
+        profiles = gait.right_leg_profiles(ep["joint_angles"], ep["foot_joint"], gait.foot_strikes(ep["contacts"][:, 0]))
+        if not profiles:
+            rep.missing.append(f"{name}: fewer than two right-foot strikes in {run.path.name}, no joint curves")
+        colour = slopes.BODY_COLOURS.get(run.body, "tab:gray")
+        fig = gait.plot_gait(ep["contacts"], dt, profiles, ref.curves, colour, f"{name} ({run.path.name})")
+        rep.save(fig, f"gait_{name}.png", f"{name}: footprints and right-leg joint angles vs human (black)")
+    if rows:
+        rep.md.append(_table(["group", "body", "v_d (m/s)", "runs", "period (s)", "paper (s)"], rows) + "\n")
+        rep.md.append("Paper periods are for the passive model; humans: 0.9 s walking, 0.7 s running.\n")
+    if ref_rows:
+        rep.md.append("Human reference curves used:\n\n" + _table(["group", "gait", "joint", "source"], ref_rows))
+
+
+def _energy(rep: _Report, groups: dict[str, list[Run]]) -> None:
+    rows, sources = [], []
+    for name, runs in groups.items():
+        per_run = []
+        for run in runs:
+            level = run.eval_slopes().get(0, [])
+            if level:
+                eps = [load_npz(f) for f in level]
+                es = [energy.energy_from_work(e["work_abs"], e["work_pos"]) for e in eps]
+                per_run.append(energy.EpisodeEnergy(*np.mean([[e.abs_kj, e.positive_kj] for e in es], axis=0)))
+                sources.append("eval")
+            elif "energy_kj" in run.metrics and len(run.metrics["energy_kj"]):
+                tail = slice(-FINAL_EPISODES, None)
+                pos = run.metrics.get("positive_work_kj", np.full(len(run.metrics["energy_kj"]), np.nan))
+                per_run.append(energy.EpisodeEnergy(float(np.mean(run.metrics["energy_kj"][tail])),
+                                                    float(np.mean(pos[tail]))))
+                sources.append("metrics")
+        if per_run:
+            rows.append(energy.energy_row(name, runs[0].speed, runs[0].body, per_run))
+        else:
+            rep.missing.append(f"{name}: no energy (no eval/slope+0 and no energy_kj in metrics.csv)")
+    rep.section(
+        "Energy",
+        "Actuator work per 25 s episode, mean ± sd over runs (one value per run). The paper's numbers are compared "
+        "with Σ|P|·dt over every actuator; positive work Σmax(P, 0)·dt is given beside it. Per run: the mean over "
+        "its level-ground eval episodes when eval/ exists"
+        + (f", else the mean of its last {FINAL_EPISODES} training episodes in metrics.csv" if "metrics" in sources
+           else "") + ".",
+    )
+    if rows:
+        rep.md.append(energy.energy_table_markdown(rows))
+
+
+def _slopes(rep: _Report, groups: dict[str, list[Run]]) -> None:
+    rep.section(
+        "Slopes",
+        "Pelvis x over time on each slope (solid) against level ground (dashed), mean ± sd over seeds of each "
+        "seed's mean over its eval episodes (paper Fig. 8). Distance = final pelvis x − initial.",
+    )
+    by_speed: dict[float, dict[str, list[Run]]] = {}
+    for name, runs in groups.items():
+        by_speed.setdefault(runs[0].speed, {})[name] = runs
+    distances: dict[tuple[str, str, int], list[float]] = {}
+    for speed, speed_groups in by_speed.items():
+        bands: dict[tuple[str, int], slopes.Band] = {}
+        bodies = {}
+        for name, runs in speed_groups.items():
+            traces: dict[int, list[np.ndarray]] = {}
+            dt = 0.05
+            for run in runs:
+                for angle, files in run.eval_slopes().items():
+                    eps = [load_npz(f) for f in files]
+                    dt = float(eps[0]["dt"])
+                    traces.setdefault(angle, []).append(slopes.x_band([slopes.progress_x(e["pelvis"]) for e in eps], dt).mean)
+                    distances.setdefault((name, run.body, angle), []).append(
+                        float(np.mean([slopes.distance(e["pelvis"]) for e in eps])))
+            if not traces:
+                rep.missing.append(f"{name}: no eval/slope*/ episodes, no slope analysis")
+                continue
+            bodies[name] = runs[0].body
+            bands.update({(name, angle): slopes.x_band(tr, dt) for angle, tr in traces.items()})
+        if bands:
+            fig = slopes.plot_slopes(bands, bodies, _speed_title(speed))
+            rep.save(fig, f"slopes_{speed:g}.png", f"Pelvis x on slopes, {_speed_title(speed)}")
+    if distances:
+        rep.md.append(slopes.distance_table_markdown(distances))
+
+
+def _snapshots(rep: _Report, groups: dict[str, list[Run]]) -> None:
+    rep.section("Snapshots", "Frames of a typical level-ground episode (paper Figs. 5 and 6).")
+    for name, runs in groups.items():
+        run = next((r for r in runs if (r.path / "eval" / "frames_slope+0.npz").is_file()), None)
+        if run is None:
+            rep.missing.append(f"{name}: no eval/frames_slope+0.npz, no snapshots")
+            continue
+        data = load_npz(run.path / "eval" / "frames_slope+0.npz")
+        fig = media.snapshot_strip(data["frames"], float(data.get("dt", 0.05)), title=f"{name} ({run.path.name})")
+        rep.save(fig, f"snapshots_{name}.png", f"{name}: snapshots")
+
+
+ATTRIBUTION = "\n".join(
+    [
+        "## Data and citations\n",
+        "Human reference curves (CC BY 4.0; provenance in `embody/data/PROVENANCE.md`):\n",
+        f"- Walking (ankle only): {human.CITATIONS['walking']}",
+        f"- Running (hip, knee, ankle): {human.CITATIONS['running']}",
+        "- Paper values: the passive-biped model-based RL paper's Results (energy, gait periods).\n",
+    ]
+)
+
+
+def _inline(line: str) -> str:
+    text = html.escape(line).replace("\\|", "&#124;")
+    text = re.sub(r"!\[([^]]*)\]\(([^)]+)\)", r'<img alt="\1" src="\2">', text)
+    text = re.sub(r"\[([^]]*)\]\(([^)]+)\)", r'<a href="\2">\1</a>', text)
+    text = re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", text)
+    return re.sub(r"\*([^*]+)\*", r"<i>\1</i>", text)
+
+
+def _to_html(markdown: str) -> str:
+    """A minimal rendering of the Markdown this module writes: headings, tables, images, links, lists."""
+    out, in_table = [], False
+    for line in markdown.splitlines():
+        if line.startswith("|"):
+            if not re.fullmatch(r"\|(-+\|)+", line):
+                cells = "".join(f"<td>{c.strip()}</td>" for c in _inline(line).split("|")[1:-1])
+                out.append(("" if in_table else "<table border=1>") + f"<tr>{cells}</tr>")
+                in_table = True
+            continue
+        if in_table:
+            out.append("</table>")
+            in_table = False
+        if m := re.match(r"(#+) (.*)", line):
+            out.append(f"<h{len(m.group(1))}>{html.escape(m.group(2))}</h{len(m.group(1))}>")
+        elif line.startswith("- "):
+            out.append(f"<li>{_inline(line[2:])}</li>")
+        elif line:
+            out.append(f"<p>{_inline(line)}</p>")
+    return "<!doctype html><meta charset=utf-8><title>embody report</title>\n" + "\n".join(out) + "\n"
+
+
+def write_report(run_dirs: Sequence[str | Path], out_dir: str | Path, human_reference: HumanRefs = None) -> Path:
+    """Analyse the runs and write figures, report.md and report.html into `out_dir`; returns report.md's path.
+
+    `human_reference` is a CSV path applied to every gait, or a mapping {'walking'|'running': path}; its joints
+    replace the packaged ones for that gait.
+    """
+    runs = find_runs([Path(p) for p in run_dirs])
+    groups: dict[str, list[Run]] = {}
+    for run in sorted(runs, key=lambda r: (r.speed, r.body, r.name, r.path.name)):
+        groups.setdefault(run.name, []).append(run)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rep = _Report(out)
+    rep.md.append("# embody report\n")
+    rep.md.append(_table(["group", "body", "v_d (m/s)", "runs"],
+                         [[n, rs[0].body, f"{rs[0].speed:g}", ", ".join(r.path.name for r in rs)] for n, rs in groups.items()]) + "\n")
+    for section in (_learning_curves, _world_model, _limit_cycles, _snapshots):
+        section(rep, groups)
+    _gait(rep, groups, human_reference)
+    _energy(rep, groups)
+    _slopes(rep, groups)
+    rep.section("Missing data", "\n".join("- " + m for m in rep.missing) or "Nothing missing.")
+    rep.md.append(ATTRIBUTION)
+    text = "\n\n".join(chunk.strip() for chunk in rep.md) + "\n"
+    (out / "report.md").write_text(text, encoding="utf-8")
+    (out / "report.html").write_text(_to_html(text), encoding="utf-8")
+    return out / "report.md"

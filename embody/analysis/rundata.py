@@ -1,0 +1,173 @@
+"""Reading run directories: the resolved recipe, metrics.csv, saved episodes, eval/ output and TensorBoard losses.
+
+This is the only analysis module that reads files; the others take the arrays it returns.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+RECIPE_FILE = "recipe.resolved.yaml"
+METRICS_FILE = "metrics.csv"
+
+
+class RunError(ValueError):
+    """A path that is not a readable run directory; the message is one line."""
+
+
+def _walk(node: Any) -> Iterable[Any]:
+    """Every dict and list nested in a parsed YAML document, depth first."""
+    yield node
+    children = node.values() if isinstance(node, dict) else node if isinstance(node, list) else []
+    for child in children:
+        yield from _walk(child)
+
+
+def body_kind(recipe: dict[str, Any]) -> str:
+    """'torque' if any actuator in the recipe has `type: servo`, else 'passive'.
+
+    Falls back to a 'passive'/'torque' word in the recipe name when the recipe lists no actuators.
+    """
+    actuators = [n["actuators"] for n in _walk(recipe) if isinstance(n, dict) and "actuators" in n]
+    types = [n.get("type") for a in actuators for n in _walk(a) if isinstance(n, dict)]
+    if types:
+        return "torque" if "servo" in types else "passive"
+    words = re.split(r"[^a-z]+", str(recipe.get("name", "")).lower())
+    for kind in ("passive", "torque"):
+        if kind in words:
+            return kind
+    raise RunError(f"recipe '{recipe.get('name')}' has no actuators and no passive/torque word in its name")
+
+
+def target_speed(recipe: dict[str, Any]) -> float:
+    """The forward-velocity target v_d (m/s) from `rewards.forward_velocity.target`."""
+    try:
+        return float(recipe["rewards"]["forward_velocity"]["target"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise RunError(f"recipe '{recipe.get('name')}' has no rewards.forward_velocity.target") from exc
+
+
+def read_metrics(path: Path) -> dict[str, np.ndarray]:
+    """metrics.csv as one float array per column (empty cells are NaN)."""
+    with path.open(newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows:
+        return {}
+    return {key: np.array([float(r[key]) if r[key] not in ("", None) else np.nan for r in rows]) for key in rows[0]}
+
+
+def load_npz(path: Path) -> dict[str, np.ndarray]:
+    """An episode file as a plain dict of arrays (loaded eagerly, so the file is closed)."""
+    with np.load(path) as data:
+        return {key: data[key] for key in data.files}
+
+
+def read_losses(tb_dir: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """World-model loss scalars (tags containing 'loss/') as (steps, values); empty when there are none."""
+    if not tb_dir.is_dir() or not any(tb_dir.rglob("events.out.tfevents*")):
+        return {}
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    losses = {}
+    for events in sorted({p.parent for p in tb_dir.rglob("events.out.tfevents*")}):
+        acc = EventAccumulator(str(events), size_guidance={"scalars": 0})
+        acc.Reload()
+        for tag in acc.Tags().get("scalars", []):
+            if "loss/" in tag:
+                scalars = acc.Scalars(tag)
+                losses[tag] = (np.array([s.step for s in scalars], float), np.array([s.value for s in scalars]))
+    return losses
+
+
+@dataclass
+class Run:
+    """One run directory `runs/<recipe name>/seed<k>/`."""
+
+    path: Path
+    recipe: dict[str, Any]
+
+    @property
+    def name(self) -> str:
+        """The recipe name, which groups runs (seeds) together."""
+        return str(self.recipe.get("name") or self.path.parent.name)
+
+    @cached_property
+    def body(self) -> str:
+        """'passive' or 'torque'."""
+        return body_kind(self.recipe)
+
+    @cached_property
+    def speed(self) -> float:
+        """Target speed v_d in m/s."""
+        return target_speed(self.recipe)
+
+    @cached_property
+    def metrics(self) -> dict[str, np.ndarray]:
+        """metrics.csv by column."""
+        return read_metrics(self.path / METRICS_FILE)
+
+    def episode_files(self) -> list[Path]:
+        """Saved training episodes in order."""
+        return sorted((self.path / "episodes").glob("ep*.npz"))
+
+    def episode_env_step(self, path: Path, episode: dict[str, np.ndarray]) -> float:
+        """Env step of a saved episode: its own `env_step`, else metrics.csv's row of that episode index."""
+        if "env_step" in episode:
+            return float(episode["env_step"])
+        index = int(re.sub(r"\D", "", path.stem))
+        rows = np.flatnonzero(self.metrics.get("episode", np.array([])) == index)
+        return float(self.metrics["env_step"][rows[0]]) if rows.size else float(index)
+
+    def eval_slopes(self) -> dict[int, list[Path]]:
+        """eval/slope{±d}/ep*.npz files by slope angle in degrees."""
+        slopes = {}
+        for folder in sorted((self.path / "eval").glob("slope*")):
+            match = re.fullmatch(r"slope([+-]?\d+)", folder.name)
+            files = sorted(folder.glob("ep*.npz"))
+            if match and folder.is_dir() and files:
+                slopes[int(match.group(1))] = files
+        return slopes
+
+
+def load_run(path: Path) -> Run:
+    """Open a run directory; RunError when it lacks the resolved recipe or metrics.csv."""
+    for required in (RECIPE_FILE, METRICS_FILE):
+        if not (path / required).is_file():
+            raise RunError(f"{path} is not a run directory: no {required}")
+    try:
+        recipe = yaml.safe_load((path / RECIPE_FILE).read_text(encoding="utf-8")) or {}
+    except yaml.YAMLError as exc:
+        raise RunError(f"{path / RECIPE_FILE}: not valid YAML ({str(exc).splitlines()[0]})") from exc
+    if not isinstance(recipe, dict):
+        raise RunError(f"{path / RECIPE_FILE}: expected a mapping")
+    return Run(path, recipe)
+
+
+def find_runs(paths: Iterable[Path]) -> list[Run]:
+    """Runs at the given paths; a folder of runs (e.g. `runs/passive_walk/`) stands for all runs inside it."""
+    runs = []
+    for path in paths:
+        path = Path(path)
+        if not path.is_dir():
+            raise RunError(f"{path}: no such directory")
+        if (path / RECIPE_FILE).exists():
+            runs.append(load_run(path))
+            continue
+        inner = sorted(p.parent for p in path.glob(f"*/{RECIPE_FILE}")) or sorted(
+            p.parent for p in path.glob(f"*/*/{RECIPE_FILE}")
+        )
+        if not inner:
+            raise RunError(f"{path} is not a run directory: no {RECIPE_FILE} in it or its subfolders")
+        runs.extend(load_run(p) for p in inner)
+    for run in runs:
+        _ = run.body, run.speed  # fail early, with the run's name, on a recipe we cannot classify
+    return runs

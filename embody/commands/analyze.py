@@ -1,0 +1,57 @@
+"""Analyse run directories into a report: learning curves, limit cycles, gait, energy, slopes, world model.
+
+Runs are grouped by recipe name (seeds of one recipe form a group). A folder holding run directories, such as
+runs/passive_walk/, stands for all the runs in it. Writes PNG figures, report.md and report.html to -o.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from embody.cli import UserError
+
+GAITS = ("walking", "running")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Register the analyze options."""
+    parser.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR", help="run directories (or folders of them)")
+    parser.add_argument("-o", "--output", type=Path, required=True, metavar="REPORT_DIR", help="where to write the report")
+    parser.add_argument(
+        "--human-reference",
+        action="append",
+        default=[],
+        metavar="[GAIT=]FILE",
+        help="human joint-angle CSV in the format of embody/data/*.csv; its joints replace the packaged ones. "
+        "Prefix walking= or running= to use it for one gait only (default: both). Repeatable.",
+    )
+
+
+def _human_references(specs: list[str]) -> dict[str, Path] | None:
+    """Parse `[GAIT=]FILE` specs into {gait: path}; a later spec for a gait overrides an earlier one."""
+    refs: dict[str, Path] = {}
+    for spec in specs:
+        gait, sep, file = spec.partition("=")
+        if sep and gait in GAITS:
+            targets, path = (gait,), Path(file)
+        else:
+            targets, path = GAITS, Path(spec)
+        if not path.is_file():
+            raise UserError(f"--human-reference {spec}: no such file")
+        refs.update(dict.fromkeys(targets, path))
+    return refs or None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Write the report and print where it is."""
+    from embody.analysis.report import write_report
+    from embody.analysis.rundata import RunError
+
+    refs = _human_references(args.human_reference)
+    try:
+        path = write_report(args.run_dirs, args.output, human_reference=refs)
+    except (RunError, ValueError) as exc:
+        raise UserError(str(exc).splitlines()[0]) from exc
+    print(f"report: {path}")
+    return 0

@@ -1,0 +1,20 @@
+"""Recurrence: a periodic orbit scores higher than a random walk."""
+
+import numpy as np
+from synthetic_runs import gait_episode
+
+from embody.analysis.limit_cycles import recurrence_rate
+
+
+def test_periodic_orbit_recurs_more_than_random_walk():
+    periodic = gait_episode(0.37, speed=1.5, power=1.0)["joint_angles"]
+    noisy = periodic + np.random.default_rng(0).normal(0.0, 0.03, periodic.shape)
+    walks = [np.cumsum(np.random.default_rng(s).normal(0.0, 0.05, periodic.shape), axis=0) for s in range(5)]
+    r_walk = max(recurrence_rate(w) for w in walks)
+    assert recurrence_rate(periodic) > 3 * r_walk
+    assert recurrence_rate(noisy) > 2 * r_walk
+
+
+def test_fixed_point_is_fully_recurrent_and_short_input_is_nan():
+    assert recurrence_rate(np.zeros((100, 6))) == 1.0
+    assert np.isnan(recurrence_rate(np.zeros((10, 6))))

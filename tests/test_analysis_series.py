@@ -1,0 +1,30 @@
+"""Mean ± sd bands over seeds: learning curves on different step grids, pelvis x on slopes."""
+
+import numpy as np
+import pytest
+
+from embody.analysis.curves import seed_band
+from embody.analysis.slopes import distance, progress_x, x_band
+
+
+def test_seed_band_interpolates_onto_shared_span():
+    a = (np.array([0.0, 100.0, 200.0]), np.array([0.0, 100.0, 200.0]))
+    b = (np.array([50.0, 150.0, 250.0]), np.array([150.0, 250.0, 350.0]))  # value = step + 100
+    band = seed_band([a, b], n_grid=11)
+    assert band.steps[0] == 50.0 and band.steps[-1] == 200.0
+    np.testing.assert_allclose(band.mean, band.steps + 50.0)
+    np.testing.assert_allclose(band.sd, np.full(11, np.std([0.0, 100.0], ddof=1)))
+
+
+def test_x_band_holds_a_fallen_trace_at_its_last_value():
+    full = np.arange(10.0)
+    fell = np.array([0.0, 1.0, 2.0])
+    band = x_band([full, fell], dt=0.05)
+    assert band.t[-1] == pytest.approx(0.45)
+    assert band.mean[-1] == pytest.approx((9.0 + 2.0) / 2)
+
+
+def test_distance_is_relative_to_start():
+    pelvis = np.stack([np.linspace(3.0, -1.0, 5), np.ones(5), np.zeros(5)], axis=1)
+    assert distance(pelvis) == pytest.approx(-4.0)
+    assert progress_x(pelvis)[0] == 0.0
