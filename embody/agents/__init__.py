@@ -1,0 +1,1 @@
+"""Agents: DreamerV2 (world model + actor-critic in imagination) and the uniform random baseline."""

@@ -1,0 +1,134 @@
+"""The DreamerV2 agent: a world model and a behaviour, their optimisers, a recurrent policy, and ``update``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from tensordict import TensorDict
+from torch import Tensor, nn
+
+from embody.agents.dreamerv2.behavior import Behavior
+from embody.agents.dreamerv2.config import DreamerV2Config
+from embody.agents.dreamerv2.world_model import State, WorldModel, autocast
+
+
+def observation_key(observation_spec: Any) -> str:
+    """``pixels`` if the env renders images, else ``observation`` (the state vector)."""
+    keys = list(observation_spec.keys())
+    for key in ("pixels", "observation"):
+        if key in keys:
+            return key
+    raise ValueError(f"the agent needs a 'pixels' or 'observation' entry in the observation spec, got {keys}")
+
+
+def num_actions(action_spec: Any) -> int:
+    """The number of discrete actions of a one-hot action spec."""
+    if getattr(action_spec, "domain", None) != "discrete" or len(action_spec.shape) != 1:
+        raise ValueError(f"DreamerV2 needs a one-hot discrete action spec, got {action_spec}")
+    return int(action_spec.shape[-1])
+
+
+class DreamerV2Agent:
+    """DreamerV2 for a TorchRL env with a one-hot action and ``pixels`` or ``observation``.
+
+    ``act`` steps the recurrent posterior once per env step; ``update`` trains on a (B, T) batch."""
+
+    def __init__(self, cfg: DreamerV2Config, observation_spec: Any, action_spec: Any, device: str | torch.device = "cpu"):
+        self.cfg = cfg
+        self.device = torch.device(device)
+        self.obs_key = observation_key(observation_spec)
+        self.num_actions = num_actions(action_spec)
+        obs_shape = tuple(observation_spec[self.obs_key].shape)
+        self.world_model = WorldModel(cfg, self.obs_key, obs_shape, self.num_actions).to(self.device)
+        self.behavior = Behavior(cfg, self.num_actions).to(self.device)
+
+        def adam(params: Any, lr: float) -> torch.optim.Optimizer:
+            return torch.optim.AdamW(params, lr=lr, eps=cfg.adam_eps, weight_decay=cfg.weight_decay)
+
+        self.model_opt = adam(self.world_model.parameters(), cfg.model_lr)
+        self.actor_opt = adam(self.behavior.actor.parameters(), cfg.actor_lr)
+        self.critic_opt = adam(self.behavior.critic.parameters(), cfg.critic_lr)
+        self._state: State | None = None
+        self._prev_action: Tensor | None = None
+
+    # ----- acting -----
+    def reset(self) -> None:
+        """Start a new episode: the next ``act`` begins from the zero state and a zero previous action."""
+        self._state = self.world_model.rssm.initial(1, self.device)
+        self._prev_action = torch.zeros(1, self.num_actions, device=self.device)
+
+    @torch.no_grad()
+    def act(self, obs: Tensor, explore: bool = True) -> Tensor:
+        """One env step: fold ``obs`` into the posterior and return a one-hot action (A,)."""
+        if self._state is None:
+            self.reset()
+        assert self._state is not None and self._prev_action is not None
+        wm = self.world_model
+        with autocast(self.cfg.precision, self.device):
+            embed = wm.encode(obs.to(self.device).unsqueeze(0))
+            state = wm.rssm.obs_step(self._state, self._prev_action, embed)
+        self._state = State(state.h.float(), state.z.float())
+        action = self.behavior.policy(self._state.feat(), explore)
+        self._prev_action = action
+        return action[0]
+
+    def policy(self, td: TensorDict, explore: bool = True) -> TensorDict:
+        """TorchRL-style policy: reads the observation from ``td`` and writes a one-hot ``action``."""
+        td["action"] = self.act(td[self.obs_key], explore).to(torch.long)
+        return td
+
+    # ----- learning -----
+    def _clip_step(self, loss: Tensor, module: nn.Module, opt: torch.optim.Optimizer) -> float:
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        norm = nn.utils.clip_grad_norm_(module.parameters(), self.cfg.grad_clip)
+        opt.step()
+        return float(norm)
+
+    def update(self, batch: TensorDict) -> dict[str, float]:
+        """One DreamerV2 update (world model, then actor and critic in imagination) → scalar losses.
+
+        ``batch`` is (B, T) with the keys documented in ``world_model``; ``action`` is one-hot float."""
+        batch = batch.to(self.device)
+        self.world_model.train()
+        wm_loss, post, metrics = self.world_model.loss(batch)
+        metrics["model_grad_norm"] = torch.tensor(self._clip_step(wm_loss, self.world_model, self.model_opt))
+        start = State(post.h.reshape(-1, post.h.shape[-1]), post.z.reshape(-1, *post.z.shape[-2:]))
+        terminal = batch["is_terminal"].reshape(-1)
+        actor_loss, critic_loss, bmetrics = self.behavior.loss(self.world_model, start, terminal)
+        metrics.update(bmetrics)
+        metrics["actor_grad_norm"] = torch.tensor(self._clip_step(actor_loss, self.behavior.actor, self.actor_opt))
+        metrics["critic_grad_norm"] = torch.tensor(
+            self._clip_step(critic_loss, self.behavior.critic, self.critic_opt)
+        )
+        self.behavior.step_slow_critic()
+        return {k: float(v.detach()) for k, v in metrics.items()}
+
+    # ----- checkpoints -----
+    def state_dict(self) -> dict[str, Any]:
+        """Everything needed to resume learning: modules, slow critic, optimisers and the update count."""
+        return {
+            "world_model": self.world_model.state_dict(),
+            "behavior": self.behavior.state_dict(),
+            "model_opt": self.model_opt.state_dict(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
+            "updates": self.behavior.updates,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore what ``state_dict`` saved."""
+        self.world_model.load_state_dict(state["world_model"])
+        self.behavior.load_state_dict(state["behavior"])
+        self.model_opt.load_state_dict(state["model_opt"])
+        self.actor_opt.load_state_dict(state["actor_opt"])
+        self.critic_opt.load_state_dict(state["critic_opt"])
+        self.behavior.updates = int(state["updates"])
+
+
+def make_dreamerv2(
+    config: DreamerV2Config, observation_spec: Any, action_spec: Any, device: str | torch.device = "cpu"
+) -> DreamerV2Agent:
+    """Registry factory for the ``dreamerv2`` agent type."""
+    return DreamerV2Agent(config, observation_spec, action_spec, device)

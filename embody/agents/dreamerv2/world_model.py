@@ -1,0 +1,247 @@
+"""DreamerV2 world model: encoder, categorical RSSM, decoder, reward and discount heads, and its loss.
+
+Shapes: a batch is a TensorDict of batch size (B, T) holding the observation (``pixels`` uint8 (C, H, W) or
+``observation`` float (D,)), ``action`` (A,) one-hot of the action *taken before* step t (zero at episode
+starts), ``reward`` (1,) received on arriving at step t, ``is_first`` (1,) and ``is_terminal`` (1,).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+from tensordict import TensorDict
+from torch import Tensor, nn
+
+from embody.agents.dreamerv2.config import DreamerV2Config
+
+
+def mlp(inp: int, out: int, units: int, layers: int) -> nn.Sequential:
+    """A DreamerV2 MLP: ``layers`` dense ELU layers of ``units`` then a linear output."""
+    mods: list[nn.Module] = []
+    for i in range(layers):
+        mods += [nn.Linear(inp if i == 0 else units, units), nn.ELU()]
+    mods.append(nn.Linear(units if layers else inp, out))
+    return nn.Sequential(*mods)
+
+
+class ConvEncoder(nn.Module):
+    """Four stride-2 4×4 convolutions (depth ×1, ×2, ×4, ×8), ELU; 64×64 input → flat embedding."""
+
+    def __init__(self, channels: int, depth: int) -> None:
+        super().__init__()
+        chans = [channels, depth, 2 * depth, 4 * depth, 8 * depth]
+        mods: list[nn.Module] = []
+        for cin, cout in zip(chans[:-1], chans[1:], strict=True):
+            mods += [nn.Conv2d(cin, cout, 4, stride=2), nn.ELU()]
+        self.net = nn.Sequential(*mods, nn.Flatten())
+        self.out_size = 8 * depth * 2 * 2
+
+    def forward(self, image: Tensor) -> Tensor:
+        """(N, C, 64, 64) float in [-0.5, 0.5] → (N, 32·depth)."""
+        return self.net(image)
+
+
+class ConvDecoder(nn.Module):
+    """Dense to 32·depth, then transposed convolutions 5, 5, 6, 6 (stride 2) up to (C, 64, 64): the image mean."""
+
+    def __init__(self, feat: int, channels: int, depth: int) -> None:
+        super().__init__()
+        self.depth = depth
+        self.fc = nn.Linear(feat, 32 * depth)
+        self.net = nn.Sequential(
+            nn.ConvTranspose2d(32 * depth, 4 * depth, 5, stride=2), nn.ELU(),
+            nn.ConvTranspose2d(4 * depth, 2 * depth, 5, stride=2), nn.ELU(),
+            nn.ConvTranspose2d(2 * depth, depth, 6, stride=2), nn.ELU(),
+            nn.ConvTranspose2d(depth, channels, 6, stride=2),
+        )  # fmt: skip
+
+    def forward(self, feat: Tensor) -> Tensor:
+        """(N, feat) → (N, C, 64, 64)."""
+        return self.net(self.fc(feat).reshape(-1, 32 * self.depth, 1, 1))
+
+
+class LayerNormGRUCell(nn.Module):
+    """DreamerV2's GRU: one dense layer over [x, h], layer norm, reset/candidate/update with update bias −1."""
+
+    def __init__(self, inp: int, size: int) -> None:
+        super().__init__()
+        self.linear = nn.Linear(inp + size, 3 * size, bias=False)
+        self.norm = nn.LayerNorm(3 * size)
+
+    def forward(self, x: Tensor, h: Tensor) -> Tensor:
+        """One step: (N, inp), (N, size) → new h (N, size)."""
+        parts = self.norm(self.linear(torch.cat([x, h], -1)))
+        reset, cand, update = parts.chunk(3, -1)
+        reset = torch.sigmoid(reset)
+        cand = torch.tanh(reset * cand)
+        update = torch.sigmoid(update - 1.0)  # bias −1: start by mostly keeping the old state
+        return update * cand + (1 - update) * h
+
+
+def sample_onehot(probs: Tensor) -> Tensor:
+    """One-hot sample of each categorical in (..., K) by inverse CDF (far cheaper than ``multinomial`` here)."""
+    u = torch.rand(*probs.shape[:-1], 1, device=probs.device, dtype=probs.dtype)
+    idx = (probs.cumsum(-1) < u).sum(-1).clamp(max=probs.shape[-1] - 1)
+    return F.one_hot(idx, probs.shape[-1]).to(probs.dtype)
+
+
+def sample_straight_through(logits: Tensor) -> Tensor:
+    """One-hot sample per categorical with straight-through gradients: (..., S, K) logits → (..., S, K)."""
+    probs = torch.softmax(logits.float(), -1)
+    return sample_onehot(probs.detach()) + probs - probs.detach()
+
+
+def categorical_kl(lhs_logits: Tensor, rhs_logits: Tensor) -> Tensor:
+    """KL(lhs ‖ rhs) of (..., S, K) categoricals, summed over the S variables, in float32: (...)."""
+    lhs = torch.log_softmax(lhs_logits.float(), -1)
+    rhs = torch.log_softmax(rhs_logits.float(), -1)
+    return (lhs.exp() * (lhs - rhs)).sum((-1, -2))
+
+
+def kl_balance_loss(post: Tensor, prior: Tensor, balance: float, free: float) -> tuple[Tensor, Tensor]:
+    """Balanced KL: ``balance``·KL(sg(post)‖prior) + (1−balance)·KL(post‖sg(prior)), each clipped below by
+    ``free`` nats after averaging over the batch (DreamerV2's free_avg). Returns (loss, raw mean KL)."""
+    lhs = categorical_kl(post.detach(), prior).mean()  # trains the prior
+    rhs = categorical_kl(post, prior.detach()).mean()  # trains the posterior (regularises the encoder)
+    loss = balance * lhs.clamp(min=free) + (1 - balance) * rhs.clamp(min=free)
+    return loss, lhs.detach()
+
+
+@dataclass
+class State:
+    """RSSM state: deterministic ``h`` (..., deter) and stochastic one-hot ``z`` (..., S, K)."""
+
+    h: Tensor
+    z: Tensor
+
+    def feat(self) -> Tensor:
+        """The feature [h, flat z] that the heads read."""
+        return torch.cat([self.h, self.z.flatten(-2)], -1)
+
+
+class RSSM(nn.Module):
+    """Categorical recurrent state-space model (32 categoricals × 32 classes at full size)."""
+
+    def __init__(self, cfg: DreamerV2Config, embed: int, actions: int) -> None:
+        super().__init__()
+        self.deter, self.stoch, self.classes = int(cfg.deter), int(cfg.stoch), int(cfg.classes)
+        hidden, flat = int(cfg.hidden), self.stoch * self.classes
+        self.img_in = nn.Sequential(nn.Linear(flat + actions, hidden), nn.ELU())
+        self.gru = LayerNormGRUCell(hidden, self.deter)
+        self.prior_net = nn.Sequential(nn.Linear(self.deter, hidden), nn.ELU(), nn.Linear(hidden, flat))
+        self.post_in = nn.Linear(self.deter + embed, hidden)
+        self.post_out = nn.Sequential(nn.ELU(), nn.Linear(hidden, flat))
+
+    def initial(self, batch: int, device: torch.device, dtype: torch.dtype = torch.float32) -> State:
+        """The zero state DreamerV2 starts every episode from."""
+        return State(
+            torch.zeros(batch, self.deter, device=device, dtype=dtype),
+            torch.zeros(batch, self.stoch, self.classes, device=device, dtype=dtype),
+        )
+
+    def _logits(self, flat: Tensor) -> Tensor:
+        return flat.reshape(*flat.shape[:-1], self.stoch, self.classes)
+
+    def img_step(self, state: State, action: Tensor) -> tuple[Tensor, Tensor]:
+        """Prior transition: (state, action) → (new h, prior logits)."""
+        h = self.gru(self.img_in(torch.cat([state.z.flatten(-2), action], -1)), state.h)
+        return h, self._logits(self.prior_net(h))
+
+    def observe(
+        self, embed: Tensor, action: Tensor, is_first: Tensor, state: State | None = None
+    ) -> tuple[State, Tensor, Tensor]:
+        """Filter a sequence: embed (B, T, E), action (B, T, A), is_first (B, T) →
+        (posterior states (B, T, ·), posterior logits (B, T, S, K), prior logits (B, T, S, K))."""
+        B, T = embed.shape[:2]
+        state = state or self.initial(B, embed.device, embed.dtype)
+        # The embedding half of the posterior layer does not depend on h: one batched matmul for all steps.
+        w_h, w_e = self.post_in.weight.split([self.deter, embed.shape[-1]], dim=1)
+        e_part = F.linear(embed, w_e, self.post_in.bias)
+        keep = (~is_first).to(embed.dtype).unsqueeze(-1)
+        hs, zs, post_logits = [], [], []
+        h, z = state.h, state.z
+        for t in range(T):
+            k = keep[:, t]
+            h, z, a = h * k, z * k.unsqueeze(-1), action[:, t] * k  # reset the state at episode starts
+            h = self.gru(self.img_in(torch.cat([z.flatten(-2), a], -1)), h)
+            logits = self._logits(self.post_out(F.linear(h, w_h) + e_part[:, t]))
+            z = sample_straight_through(logits).to(h.dtype)
+            hs.append(h), zs.append(z), post_logits.append(logits)
+        h_all = torch.stack(hs, 1)
+        prior = self._logits(self.prior_net(h_all))  # batched over all steps: it is not needed inside the loop
+        return State(h_all, torch.stack(zs, 1)), torch.stack(post_logits, 1), prior
+
+    def obs_step(self, state: State, action: Tensor, embed: Tensor) -> State:
+        """One filtering step for acting: (previous state, previous action, embedding) → posterior state."""
+        h = self.gru(self.img_in(torch.cat([state.z.flatten(-2), action], -1)), state.h)
+        logits = self._logits(self.post_out(self.post_in(torch.cat([h, embed], -1))))
+        return State(h, sample_straight_through(logits).to(h.dtype))
+
+
+class WorldModel(nn.Module):
+    """Encoder, RSSM, decoder, reward head and discount head, with DreamerV2's loss."""
+
+    def __init__(self, cfg: DreamerV2Config, obs_key: str, obs_shape: tuple[int, ...], actions: int) -> None:
+        super().__init__()
+        self.cfg, self.obs_key = cfg, obs_key
+        units, layers, feat = int(cfg.mlp_units), int(cfg.mlp_layers), cfg.feat_size
+        if obs_key == "pixels":
+            if tuple(obs_shape[-2:]) != (64, 64):
+                raise ValueError(f"the conv encoder expects 64×64 pixels, got {tuple(obs_shape)}")
+            self.encoder: nn.Module = ConvEncoder(obs_shape[0], int(cfg.cnn_depth))
+            self.decoder: nn.Module = ConvDecoder(feat, obs_shape[0], int(cfg.cnn_depth))
+            embed = self.encoder.out_size
+        else:
+            self.encoder = mlp(obs_shape[-1], units, units, layers - 1)
+            self.decoder = mlp(feat, obs_shape[-1], units, layers)
+            embed = units
+        self.rssm = RSSM(cfg, embed, actions)
+        self.reward = mlp(feat, 1, units, layers)
+        self.discount = mlp(feat, 1, units, layers)
+
+    def preprocess(self, obs: Tensor) -> Tensor:
+        """uint8 pixels → float in [−0.5, 0.5]; vectors pass through as float."""
+        return obs.float() / 255.0 - 0.5 if obs.dtype == torch.uint8 else obs.float()
+
+    def encode(self, obs: Tensor) -> Tensor:
+        """Encode (..., *obs_shape) in one batched call → (..., embed)."""
+        lead = obs.shape[: obs.dim() - (3 if self.obs_key == "pixels" else 1)]
+        x = self.preprocess(obs)
+        x = x.reshape(-1, *x.shape[len(lead) :])
+        return self.encoder(x).reshape(*lead, -1)
+
+    def loss(self, batch: TensorDict) -> tuple[Tensor, State, dict[str, Tensor]]:
+        """World-model loss on a (B, T) batch → (scalar loss, posterior states, per-term scalar losses).
+
+        image: ½‖x − x̂‖² summed over observation dims (the Normal(·,1) NLL without its constant), mean over B·T;
+        reward: ½(r − r̂)²; discount: BCE against 1 − is_terminal; kl: the balanced, free-nats KL."""
+        cfg = self.cfg
+        obs = batch[self.obs_key]
+        target = self.preprocess(obs)
+        with autocast(cfg.precision, obs.device):
+            embed = self.encode(obs)
+            post, post_logits, prior_logits = self.rssm.observe(
+                embed, batch["action"].to(embed.dtype), batch["is_first"].reshape(obs.shape[:2])
+            )
+            feat = post.feat()
+            recon = self.decoder(feat.reshape(-1, feat.shape[-1]))
+            reward = self.reward(feat).squeeze(-1)
+            disc_logit = self.discount(feat).squeeze(-1)
+        B, T = obs.shape[:2]
+        recon = recon.float().reshape(target.shape)
+        image = 0.5 * (recon - target).pow(2).reshape(B, T, -1).sum(-1).mean()
+        rew = 0.5 * (reward.float() - batch["reward"].reshape(B, T).float()).pow(2).mean()
+        cont = 1.0 - batch["is_terminal"].reshape(B, T).float()
+        disc = F.binary_cross_entropy_with_logits(disc_logit.float(), cont)
+        kl, kl_raw = kl_balance_loss(post_logits, prior_logits, cfg.kl_balance, cfg.kl_free)
+        total = cfg.image_scale * image + cfg.reward_scale * rew + cfg.discount_scale * disc + cfg.kl_scale * kl
+        metrics = {"model_loss": total, "rec_loss": image, "reward_loss": rew, "discount_loss": disc,
+                   "kl_loss": kl, "kl": kl_raw}  # fmt: skip
+        return total, State(post.h.float(), post.z.float()), metrics
+
+
+def autocast(precision: str, device: torch.device) -> torch.autocast:
+    """bf16 autocast on the given device when ``precision == 'bf16'``; a no-op context otherwise."""
+    return torch.autocast(device.type, dtype=torch.bfloat16, enabled=precision == "bf16")
