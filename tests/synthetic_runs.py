@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from embody.analysis.summary import episode_summary
+
 DT = 0.05
 STEPS = 500
 
@@ -104,7 +106,8 @@ def make_run(
         data = gait_episode(period, target * order, energy_w, order=order, seed=seed * 100 + ep)
         data["env_step"] = np.int64((ep + 1) * STEPS)
         np.savez(run / "episodes" / f"ep{ep:06d}.npz", **data)
-        ret = float(400 * order - 50 * (seed % 2))
+        # Passive starts lower and rises later than torque, as in the paper's Fig. 3; seeds differ a little.
+        ret = float(400 * order ** (2.0 if body == "passive" else 0.5) - 100 * (body == "passive") * (1 - order) - 20 * seed)
         rows.append([(ep + 1) * STEPS, ep, ret, ret, 0.0, data["work_abs"].sum() / 1e3,
                      data["work_pos"].sum() / 1e3, data["pelvis"][-1, 0], STEPS])
     with (run / "metrics.csv").open("w", newline="") as fh:
@@ -120,8 +123,7 @@ def make_run(
         for ep in range(2):
             data = gait_episode(period, speed, energy_w, seed=seed * 1000 + ep)
             np.savez(folder / f"ep{ep:03d}.npz", **data)
-            summary.append([slope, ep, data["pelvis"][-1, 0], data["work_abs"].sum() / 1e3,
-                            data["work_pos"].sum() / 1e3, data["reward"].sum()])
+            summary.append([slope, ep, *episode_summary(data).values()])
     with (run / "eval" / "summary.csv").open("w", newline="") as fh:
         csv.writer(fh).writerows([["slope", "episode", "distance", "energy_kj", "positive_work_kj", "return"], *summary])
     if media:

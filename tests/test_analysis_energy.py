@@ -38,3 +38,15 @@ def test_table_has_paper_values_and_ratio():
     assert "17.0 ± 4.7" in table and "63.6 ± 20.0" in table
     assert f"| {17.0 / 64.0:.2f} |" in table
     assert "compared with paper" in table
+
+
+def test_episode_summary_matches_the_contract_columns():
+    from synthetic_runs import gait_episode
+
+    from embody.analysis.summary import episode_summary
+
+    row = episode_summary(gait_episode(0.37, speed=2.0, power=100.0))
+    assert list(row) == ["distance", "energy_kj", "positive_work_kj", "return"]
+    assert row["distance"] == pytest.approx(2.0 * 499 * 0.05)
+    assert row["energy_kj"] == pytest.approx(2 * 100.0 * 25 / 1000)
+    assert row["return"] == pytest.approx(0.8 * 500)

@@ -66,7 +66,10 @@ def plot_losses(losses: Mapping[str, Mapping[str, tuple[str, Curve]]]) -> Figure
     for ax, (tag, groups) in zip(axes[0], losses.items(), strict=True):
         for group, (body, curve) in groups.items():
             _band(ax, curve, BODY_COLOURS.get(body, "tab:gray"), group)
-        ax.set(title=tag, xlabel="env steps")
+        # Losses fall over orders of magnitude; a log axis shows the late part of training too.
+        if all((c.mean > 0).all() for _, c in groups.values()):
+            ax.set_yscale("log")
+        ax.set(title=tag, xlabel="step (as logged)")
         ax.legend(fontsize=7)
     fig.tight_layout()
     return fig

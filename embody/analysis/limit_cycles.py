@@ -85,13 +85,18 @@ def project_episodes(
 
 
 def plot_limit_cycles(panels: Mapping[str, Projection]) -> Figure:
-    """One UMAP panel per run group, points coloured by training progress (viridis: dark early, yellow late)."""
+    """One UMAP panel per run group, (A), (B), … two to a row like the paper's Fig. 4, coloured by progress."""
     n = len(panels)
-    fig, axes = plt.subplots(1, n, figsize=(4 * n + 1, 4), squeeze=False, layout="constrained")
+    cols = 2 if n > 2 else n
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols + 1, 3.6 * rows), squeeze=False, layout="constrained")
+    flat = list(axes.flat)
     scatter = None
-    for ax, (label, proj) in zip(axes[0], panels.items(), strict=True):
+    for i, (ax, (label, proj)) in enumerate(zip(flat, panels.items(), strict=False)):
         scatter = ax.scatter(proj.xy[:, 0], proj.xy[:, 1], c=proj.progress, cmap="viridis", s=3, vmin=0, vmax=1)
-        ax.set(title=label, xlabel="UMAP 1", ylabel="UMAP 2")
+        ax.set(title=f"({chr(65 + i)}) {label}", xlabel="UMAP 1", ylabel="UMAP 2")
+    for ax in flat[n:]:
+        ax.set_visible(False)
     if scatter is not None:
-        fig.colorbar(scatter, ax=list(axes[0]), label="training progress")
+        fig.colorbar(scatter, ax=flat, label="training progress (dark: early, yellow: late)")
     return fig

@@ -51,11 +51,19 @@ def openloop_strip(real: np.ndarray, imagined: np.ndarray, context: int, n: int 
     return fig
 
 
-def write_openloop_video(real: np.ndarray, imagined: np.ndarray, path: Path, fps: int = 20) -> Path:
-    """An mp4 with real (top) and imagined (bottom) frames stacked, upscaled ×4 so players accept 64 px frames."""
-    stacked = np.concatenate([real, imagined], axis=1)
-    if stacked.ndim == 3:
-        stacked = np.repeat(stacked[..., None], 3, axis=-1)
-    stacked = stacked.repeat(4, axis=1).repeat(4, axis=2).astype(np.uint8)
-    imageio.mimwrite(path, list(stacked), fps=fps, macro_block_size=16)
+def write_video(frames: np.ndarray, path: Path, fps: int = 20, scale: int = 4) -> Path:
+    """Write (T, H, W) or (T, H, W, 3) uint8 frames as an mp4, upscaled ×`scale` so players accept 64 px frames.
+
+    Height and width after scaling should be multiples of 16 (64 px × 4 is) to avoid ffmpeg's resizing.
+    """
+    frames = np.asarray(frames)
+    if frames.ndim == 3:
+        frames = np.repeat(frames[..., None], 3, axis=-1)
+    frames = frames.repeat(scale, axis=1).repeat(scale, axis=2).astype(np.uint8)
+    imageio.mimwrite(path, list(frames), fps=fps, macro_block_size=16)
     return path
+
+
+def write_openloop_video(real: np.ndarray, imagined: np.ndarray, path: Path, fps: int = 20) -> Path:
+    """An mp4 of real frames (top) above the world model's imagined frames (bottom)."""
+    return write_video(np.concatenate([real, imagined], axis=1), path, fps)

@@ -174,7 +174,7 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
         if not typical:
             rep.missing.append(f"{name}: no episode with joint_angles, foot_joint and contacts, no gait analysis")
             continue
-        periods = [gait.gait_period(gait.foot_strikes(ep["contacts"][:, 0]), float(ep["dt"])) for _, ep in typical]
+        periods = [gait.gait_period(gait.foot_strikes(ep["contacts"][:, 0]), r.episode_dt(ep)) for r, ep in typical]
         paper = gait.PAPER_PERIOD_S.get(runs[0].speed) if runs[0].body == "passive" else None
         rows.append([name, runs[0].body, f"{runs[0].speed:g}", len(periods),
                      _pm([p.mean_s for p in periods], ".3f"), f"{paper:g}" if paper else "—"])
@@ -183,7 +183,7 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
             source = ref.sources.get(joint, "**none: not compared** (no measured curve available)")
             ref_rows.append([name, human.gait_of_speed(runs[0].speed), joint, source])
         run, ep = typical[0]
-        dt = float(ep["dt"])
+        dt = run.episode_dt(ep)
         profiles = gait.right_leg_profiles(ep["joint_angles"], ep["foot_joint"], gait.foot_strikes(ep["contacts"][:, 0]))
         if not profiles:
             rep.missing.append(f"{name}: fewer than two right-foot strikes in {run.path.name}, no joint curves")
@@ -197,25 +197,26 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
         rep.md.append("Human reference curves used:\n\n" + _table(["group", "gait", "joint", "source"], ref_rows))
 
 
+def _run_energy(run: Run) -> tuple[energy.EpisodeEnergy, str] | None:
+    """A run's energy and its source: mean over level-ground eval episodes, else its last training episodes."""
+    eps = [e for e in map(load_npz, run.eval_slopes().get(0, [])) if {"work_abs", "work_pos"} <= e.keys()]
+    if eps:
+        es = [energy.energy_from_work(e["work_abs"], e["work_pos"]) for e in eps]
+        return energy.EpisodeEnergy(*np.mean([[e.abs_kj, e.positive_kj] for e in es], axis=0)), "eval"
+    if len(run.metrics.get("energy_kj", [])):
+        tail = slice(-FINAL_EPISODES, None)
+        pos = run.metrics.get("positive_work_kj", np.full(len(run.metrics["energy_kj"]), np.nan))
+        return energy.EpisodeEnergy(float(np.mean(run.metrics["energy_kj"][tail])), float(np.mean(pos[tail]))), "metrics"
+    return None
+
+
 def _energy(rep: _Report, groups: dict[str, list[Run]]) -> None:
-    rows, sources = [], []
+    rows, sources = [], set()
     for name, runs in groups.items():
-        per_run = []
-        for run in runs:
-            level = run.eval_slopes().get(0, [])
-            if level:
-                eps = [load_npz(f) for f in level]
-                es = [energy.energy_from_work(e["work_abs"], e["work_pos"]) for e in eps]
-                per_run.append(energy.EpisodeEnergy(*np.mean([[e.abs_kj, e.positive_kj] for e in es], axis=0)))
-                sources.append("eval")
-            elif "energy_kj" in run.metrics and len(run.metrics["energy_kj"]):
-                tail = slice(-FINAL_EPISODES, None)
-                pos = run.metrics.get("positive_work_kj", np.full(len(run.metrics["energy_kj"]), np.nan))
-                per_run.append(energy.EpisodeEnergy(float(np.mean(run.metrics["energy_kj"][tail])),
-                                                    float(np.mean(pos[tail]))))
-                sources.append("metrics")
+        per_run = [found for run in runs if (found := _run_energy(run)) is not None]
+        sources.update(src for _, src in per_run)
         if per_run:
-            rows.append(energy.energy_row(name, runs[0].speed, runs[0].body, per_run))
+            rows.append(energy.energy_row(name, runs[0].speed, runs[0].body, [e for e, _ in per_run]))
         else:
             rep.missing.append(f"{name}: no energy (no eval/slope+0 and no energy_kj in metrics.csv)")
     rep.section(
@@ -245,11 +246,13 @@ def _slopes(rep: _Report, groups: dict[str, list[Run]]) -> None:
         bodies = {}
         for name, runs in speed_groups.items():
             traces: dict[int, list[np.ndarray]] = {}
-            dt = 0.05
+            dt = runs[0].dt
             for run in runs:
                 for angle, files in run.eval_slopes().items():
-                    eps = [load_npz(f) for f in files]
-                    dt = float(eps[0]["dt"])
+                    eps = [e for e in map(load_npz, files) if "pelvis" in e]
+                    if not eps:
+                        continue
+                    dt = run.episode_dt(eps[0])
                     traces.setdefault(angle, []).append(slopes.x_band([slopes.progress_x(e["pelvis"]) for e in eps], dt).mean)
                     distances.setdefault((name, run.body, angle), []).append(
                         float(np.mean([slopes.distance(e["pelvis"]) for e in eps])))
@@ -273,7 +276,7 @@ def _snapshots(rep: _Report, groups: dict[str, list[Run]]) -> None:
             rep.missing.append(f"{name}: no eval/frames_slope+0.npz, no snapshots")
             continue
         data = load_npz(run.path / "eval" / "frames_slope+0.npz")
-        fig = media.snapshot_strip(data["frames"], float(data.get("dt", 0.05)), title=f"{name} ({run.path.name})")
+        fig = media.snapshot_strip(data["frames"], run.episode_dt(data), title=f"{name} ({run.path.name})")
         rep.save(fig, f"snapshots_{name}.png", f"{name}: snapshots")
 
 
@@ -334,11 +337,14 @@ def write_report(run_dirs: Sequence[str | Path], out_dir: str | Path, human_refe
     rep.md.append("# embody report\n")
     rep.md.append(_table(["group", "body", "v_d (m/s)", "runs"],
                          [[n, rs[0].body, f"{rs[0].speed:g}", ", ".join(r.path.name for r in rs)] for n, rs in groups.items()]) + "\n")
-    for section in (_learning_curves, _world_model, _limit_cycles, _snapshots):
-        section(rep, groups)
+    # The order of the paper's Results (Figs. 3–8), then what the world model learned.
+    _learning_curves(rep, groups)
+    _limit_cycles(rep, groups)
+    _snapshots(rep, groups)
     _gait(rep, groups, human_reference)
     _energy(rep, groups)
     _slopes(rep, groups)
+    _world_model(rep, groups)
     rep.section("Missing data", "\n".join("- " + m for m in rep.missing) or "Nothing missing.")
     rep.md.append(ATTRIBUTION)
     text = "\n\n".join(chunk.strip() for chunk in rep.md) + "\n"

@@ -110,6 +110,15 @@ class Run:
         """Target speed v_d in m/s."""
         return target_speed(self.recipe)
 
+    @property
+    def dt(self) -> float:
+        """Control step in seconds from the recipe's `control.dt` (the paper's 50 ms when absent)."""
+        return float((self.recipe.get("control") or {}).get("dt", 0.05))
+
+    def episode_dt(self, episode: dict[str, np.ndarray]) -> float:
+        """Control step of an episode: its own `dt`, else the recipe's."""
+        return float(episode["dt"]) if "dt" in episode else self.dt
+
     @cached_property
     def metrics(self) -> dict[str, np.ndarray]:
         """metrics.csv by column."""
