@@ -1,0 +1,46 @@
+"""What actuator configs share: action levels, and the joint motor behind both motor types."""
+
+from __future__ import annotations
+
+import mujoco
+from pydantic import Field
+
+from embody.components import SIDES, BuildContext, ComponentConfig
+
+
+class ActuatorConfig(ComponentConfig):
+    """Levels are the discrete forces [N] or output-shaft torques [N·m] the policy chooses from (right leg)."""
+
+    levels: list[float] = Field(min_length=1)
+
+
+class JointMotorConfig(ActuatorConfig):
+    """A torque motor on a joint mount, with its reflected rotor inertia and joint damping."""
+
+    mount: str
+    armature: float = Field(ge=0, description="reflected rotor inertia [kg·m²]")
+    damping: float = Field(0.0, ge=0, description="joint viscous damping [N·m·s/rad]")
+
+
+class JointMotor:
+    """One torque motor per side (gear 1: ctrl is the output-shaft torque)."""
+
+    def __init__(self, name: str, config: JointMotorConfig) -> None:
+        self.name, self.config = name, config
+
+    def build(self, ctx: BuildContext) -> list[str]:
+        """Add the motors; return their actuator names, right side first."""
+        c = self.config
+        names = []
+        for side in SIDES:
+            names.append(f"{self.name}_{side}")
+            joint = ctx.mounts.get(side, c.mount)
+            jnt = ctx.spec.joint(joint)
+            # Additive, so a passive element on the same joint keeps its own inertia and damping.
+            jnt.armature += c.armature
+            jnt.damping = jnt.damping + [c.damping, 0.0, 0.0]
+            ctx.spec.add_actuator(
+                name=names[-1], target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=[1, 0, 0, 0, 0, 0],
+                ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE, ctrlrange=[min(c.levels), max(c.levels)],
+            )
+        return names

@@ -1,0 +1,101 @@
+"""A pneumatic cylinder in series with a tension-only spring on a wire (the paper's VAS and GAS muscles).
+
+The cylinder drives a piston on a slide joint fixed to the segment of the `origin` mount. A spatial tendon runs
+from the piston over the `route` wraps to the `insertion`; it carries the spring, and `springlength="0 L0"` makes
+it a wire that only pulls. The slide joint is what puts spring and actuator in series (on one tendon they would
+act in parallel). Slide q = 0 is the cylinder's extended end stop; negative q retracts the piston and pulls the
+wire, so negative force pulls, as in MuJoCo's sign convention.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import mujoco
+from pydantic import Field
+
+from embody.actuators.base import ActuatorConfig
+from embody.components import SIDES, BuildContext
+
+
+class PneumaticSpringConfig(ActuatorConfig):
+    """Defaults are the paper's VAS; GAS sets its own route, stiffness and levels."""
+
+    type: Literal["pneumatic_spring"] = "pneumatic_spring"
+    origin: str = Field("vas.origin", description="site mount where the piston starts")
+    route: list[str] = Field(
+        ["knee.wrap@knee.front"],
+        description="mounts the wire passes: a site, or a wrap geom with the site of the side it takes, 'geom@site'",
+    )
+    insertion: str = "vas.insertion"
+    stiffness: float = Field(8000.0, ge=0, description="series spring [N/m]")
+    damping: float = Field(100.0, ge=0, description="series damper [N·s/m]")
+    slack: float = Field(0.0, description="wire length beyond the standing-pose length before it pulls [m]")
+    travel: float = Field(0.08, gt=0, description="piston stroke [m]")
+    piston_mass: float = Field(0.013, gt=0, description="piston and rod mass [kg]")
+    piston_armature: float = Field(0.5, ge=0, description="reflected inertia of the cylinder's air and rod [kg]")
+    piston_damping: float = Field(100.0, ge=0, description="cylinder viscous friction [N·s/m]")
+    limit_solref: tuple[float, float] = Field((0.002, 1.0), description="end-stop stiffness (time constant, damping ratio)")
+    levels: list[float] = Field([400.0, 0.0, -400.0], min_length=1)
+
+
+class PneumaticSpring:
+    """Adds a piston, a wire and a cylinder force per side."""
+
+    def __init__(self, name: str, config: PneumaticSpringConfig) -> None:
+        self.name, self.config = name, config
+
+    def tendon_names(self) -> list[str]:
+        """The wire tendons, right side first; `compose` sets their rest length on the standing pose."""
+        return [f"{self.name}_wire_{side}" for side in SIDES]
+
+    def build(self, ctx: BuildContext) -> list[str]:
+        """Add pistons, wires and cylinder actuators; return the actuator names, right side first."""
+        c = self.config
+        names = []
+        for side in SIDES:
+            origin = ctx.spec.site(ctx.mounts.get(side, c.origin))
+            segment = origin.parent
+            piston = segment.add_body(name=f"{self.name}_piston_{side}", pos=list(origin.pos))
+            piston.explicitinertial = True
+            piston.mass = c.piston_mass
+            piston.inertia = [1e-6, 1e-6, 1e-6]
+            slide = piston.add_joint(
+                name=f"{self.name}_piston_{side}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, -1],
+                limited=mujoco.mjtLimited.mjLIMITED_TRUE, range=[-c.travel, 0.0], armature=c.piston_armature,
+                damping=[c.piston_damping, 0, 0], solref_limit=list(c.limit_solref),
+            )
+            piston.add_geom(
+                type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.01, 0.02, 0], pos=[0, 0, 0.02], contype=0,
+                conaffinity=0, rgba=[0.7, 0.7, 0.7, 1],
+            )
+            anchor = piston.add_site(name=f"{self.name}_anchor_{side}", size=[0.006, 0, 0])
+            wire = ctx.spec.add_tendon(
+                name=f"{self.name}_wire_{side}", stiffness=[c.stiffness, 0, 0], damping=[c.damping, 0, 0],
+                width=0.003, rgba=[0.95, 0.8, 0.2, 1],
+            )
+            wire.wrap_site(anchor.name)
+            for point in c.route:
+                wrap, _, sidesite = point.partition("@")
+                if sidesite:
+                    wire.wrap_geom(ctx.mounts.get(side, wrap), ctx.mounts.get(side, sidesite))
+                else:
+                    wire.wrap_site(ctx.mounts.get(side, wrap))
+            wire.wrap_site(ctx.mounts.get(side, c.insertion))
+            names.append(f"{self.name}_{side}")
+            ctx.spec.add_actuator(
+                name=names[-1], target=slide.name, trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=[1, 0, 0, 0, 0, 0],
+                ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE, ctrlrange=[min(c.levels), max(c.levels)],
+            )
+        return names
+
+    def calibrate(self, spec: mujoco.MjSpec, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """At the standing pose: make each wire tension-only beyond its current length plus `slack`."""
+        for tendon in self.tendon_names():
+            length = float(data.ten_length[model.tendon(tendon).id])
+            spec.tendon(tendon).springlength = [0.0, length + self.config.slack]
+
+
+def make_pneumatic_spring(name: str, config: PneumaticSpringConfig) -> PneumaticSpring:
+    """Factory registered under `pneumatic_spring`."""
+    return PneumaticSpring(name, config)

@@ -1,0 +1,22 @@
+"""A high-reduction servo (Dynamixel PM54-060, 251:1): huge reflected rotor inertia and high joint damping."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from embody.actuators.base import JointMotor, JointMotorConfig
+
+
+class ServoConfig(JointMotorConfig):
+    """The paper gives the armature (22.83 kg·m²) but not the damping, so a recipe must set it (see README)."""
+
+    type: Literal["servo"] = "servo"
+    armature: float = Field(22.83, ge=0, description="reflected rotor inertia [kg·m²]")
+    damping: float = Field(ge=0, description="joint viscous damping [N·m·s/rad]; required")
+
+
+def make_servo(name: str, config: ServoConfig) -> JointMotor:
+    """Factory registered under `servo`."""
+    return JointMotor(name, config)

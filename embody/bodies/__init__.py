@@ -1,0 +1,1 @@
+"""Body types: kinematic trees with masses, contacts and named mounts."""

@@ -1,0 +1,40 @@
+"""The `embody` command line: one subcommand per module in `embody.commands`."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+COMMANDS = ["run", "eval", "analyze", "sweep", "rollout", "compose", "actions", "validate", "schema", "plugins"]
+
+
+class UserError(Exception):
+    """A mistake in the user's input: printed as one line, exit code 2, no traceback."""
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse the arguments and dispatch to the subcommand."""
+    parser = argparse.ArgumentParser(prog="embody", description=__doc__)
+    subs = parser.add_subparsers(dest="command", required=True)
+    modules = {}
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"embody.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"embody.commands.{name}":
+                raise
+            continue
+        modules[name] = module
+        sub = subs.add_parser(name, help=module.__doc__.splitlines()[0], description=module.__doc__)
+        module.add_arguments(sub)
+    args = parser.parse_args(argv)
+    try:
+        return int(modules[args.command].run(args) or 0)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,35 @@
+"""The step state that reward terms read, and the weighted sum of terms."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+
+@dataclass(frozen=True)
+class StepState:
+    """Pelvis state after one control step.
+
+    x and xdot are along the world horizontal; xdot is the step's mean velocity (Δx / control dt), and z is the
+    pelvis height above the ground directly below it, so the same threshold works on a slope.
+    """
+
+    x: float
+    z: float
+    xdot: float
+
+
+class RewardTerm(Protocol):
+    """A named, weighted reward term."""
+
+    name: str
+    weight: float
+
+    def __call__(self, state: StepState) -> float:
+        """The unweighted term value."""
+
+
+def weighted_sum(terms: list[RewardTerm], state: StepState) -> tuple[float, dict[str, float]]:
+    """Total reward and each unweighted term by name."""
+    values = {t.name: t(state) for t in terms}
+    return sum(t.weight * values[t.name] for t in terms), values

@@ -1,0 +1,172 @@
+"""The simulation core shared by the TorchRL and Gymnasium environments: one control step at a time, in numpy.
+
+Each control step holds one action for `control.dt` of physics substeps, integrates the actuator work over the
+substeps, computes the reward terms and the diagnostics, and renders the observation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from pydantic import BaseModel
+
+from embody.compose import CAMERA, Composed, build
+from embody.components import SIDES
+from embody.rewards.base import StepState, weighted_sum
+
+JOINTS = ("hip", "knee", "ankle")
+LUMA = np.array([0.299, 0.587, 0.114], dtype=np.float32)  # ITU-R BT.601
+BADNESS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL)
+
+
+class PhysicsError(RuntimeError):
+    """The physics diverged (NaN or MuJoCo's instability warning) at a known step."""
+
+
+@dataclass
+class Step:
+    """The outcome of one control step."""
+
+    observation: np.ndarray
+    reward: float
+    terms: dict[str, float]
+    diagnostics: dict[str, np.ndarray]
+    terminated: bool
+    truncated: bool
+
+
+class Simulation:
+    """A recipe's model with its action table, reward terms, camera and diagnostics."""
+
+    def __init__(self, recipe: BaseModel, composed: Composed | None = None) -> None:
+        self.recipe = recipe
+        self.composed = composed or build(recipe)
+        self.model = self.composed.model
+        self.data = mujoco.MjData(self.model)
+        control = recipe.control
+        self.control_dt = control.dt
+        self.substeps = max(1, round(control.dt / self.model.opt.timestep))
+        self.episode_steps = control.episode_steps
+        self.rng = np.random.default_rng()
+        m, mounts = self.model, self.composed.mounts
+        joint = {(k, s): m.joint(mounts.get(s, k)) for k in (*JOINTS, "foot") for s in SIDES}
+        self._angles = np.array([m.jnt_qposadr[joint[k, s].id] for s in SIDES for k in JOINTS])
+        self._foot = np.array([m.jnt_qposadr[joint["foot", s].id] for s in SIDES])
+        self._x = m.jnt_qposadr[m.joint("pelvis_x").id]
+        self._vx = m.jnt_dofadr[m.joint("pelvis_x").id]
+        self._pelvis = m.body("pelvis").id
+        self._ground = m.geom("ground").id
+        self._sole = {s: set(ids) for s, ids in self.composed.sole_geoms.items()}
+        self._renderer = None
+        obs = recipe.observation
+        if obs.type == "pixels":
+            self._renderer = mujoco.Renderer(m, obs.height, obs.width)
+        self._work = np.zeros((2, m.nu))
+        self._power = np.zeros(m.nu)
+        self.t = 0
+
+    @property
+    def num_actions(self) -> int:
+        """Size of the flat categorical action space."""
+        return len(self.composed.actions)
+
+    def observation_shape(self) -> tuple[int, ...]:
+        """(C, H, W) for pixels, (n,) for state."""
+        obs = self.recipe.observation
+        if obs.type == "pixels":
+            return (1 if obs.grayscale else 3, obs.height, obs.width)
+        return (self.model.nq - 1 + self.model.nv,)
+
+    def seed(self, seed: int | None) -> None:
+        """Seed the reset noise."""
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self) -> np.ndarray:
+        """Stand the robot on the ground (small joint noise from the seeded RNG) and observe."""
+        m, d = self.model, self.data
+        mujoco.mj_resetDataKeyframe(m, d, 0)
+        noise = self.recipe.control.reset_noise
+        if noise:
+            d.qpos[self._angles] += self.rng.uniform(-noise, noise, size=self._angles.size)
+        mujoco.mj_forward(m, d)
+        self.t = 0
+        return self._observe()
+
+    def step(self, action: int) -> Step:
+        """Hold `action` for one control step."""
+        m, d = self.model, self.data
+        d.ctrl[:] = self.composed.actions.control(action)
+        x0 = d.qpos[self._x]
+        work, power = self._work, self._power
+        work[:] = 0.0
+        for _ in range(self.substeps):
+            mujoco.mj_step(m, d)
+            # actuator_force/velocity come from the same forward pass, so F·v is the power of that substep.
+            np.multiply(d.actuator_force, d.actuator_velocity, out=power)
+            work[1] += np.maximum(power, 0.0)
+            work[0] += np.abs(power)
+        work *= m.opt.timestep
+        self.t += 1
+        self._check_physics()
+        x = float(d.qpos[self._x])
+        height = float(d.xpos[self._pelvis, 2]) - self.composed.terrain.height(x)
+        state = StepState(x=x, z=height, xdot=(x - x0) / self.control_dt)
+        reward, terms = weighted_sum(self.composed.rewards, state)
+        control = self.recipe.control
+        diagnostics = {
+            "joint_angles": d.qpos[self._angles].copy(),
+            "foot_joint": d.qpos[self._foot].copy(),
+            "pelvis": np.array([x, height, float(d.qvel[self._vx])]),
+            "work_abs": work[0].copy(),
+            "work_pos": work[1].copy(),
+            "contacts": self._contacts(),
+        }
+        return Step(
+            observation=self._observe(), reward=reward, terms=terms, diagnostics=diagnostics,
+            terminated=bool(control.terminate_on_fall and height < control.fall_height),
+            truncated=self.t >= self.episode_steps,
+        )
+
+    def _check_physics(self) -> None:
+        d = self.data
+        bad = [w for w in BADNESS if d.warning[w].number]
+        if bad or not np.isfinite(d.qpos).all():
+            what = ", ".join(mujoco.mjtWarning(w).name for w in bad) or "NaN in qpos"
+            raise PhysicsError(
+                f"physics diverged at control step {self.t} of the episode (t = {d.time:.3f} s): {what}"
+            )
+
+    def _contacts(self) -> np.ndarray:
+        d, found = self.data, np.zeros(2, dtype=bool)
+        for i in range(d.ncon):
+            g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
+            other = g2 if g1 == self._ground else g1 if g2 == self._ground else -1
+            for k, side in enumerate(SIDES):
+                found[k] |= other in self._sole[side]
+        return found
+
+    def render(self, width: int | None = None, height: int | None = None) -> np.ndarray:
+        """An RGB frame from the tracking camera (for videos), at any size."""
+        renderer = mujoco.Renderer(self.model, height or 240, width or 320)
+        renderer.update_scene(self.data, camera=CAMERA)
+        frame = renderer.render()
+        renderer.close()
+        return frame
+
+    def _observe(self) -> np.ndarray:
+        d = self.data
+        if self._renderer is None:
+            return np.concatenate([d.qpos[1:], d.qvel]).astype(np.float32)
+        self._renderer.update_scene(d, camera=CAMERA)
+        rgb = self._renderer.render()
+        if not self.recipe.observation.grayscale:
+            return np.ascontiguousarray(rgb.transpose(2, 0, 1))
+        return (rgb @ LUMA + 0.5).astype(np.uint8)[None]
+
+    def close(self) -> None:
+        """Free the renderer."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

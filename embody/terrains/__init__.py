@@ -1,0 +1,1 @@
+"""Terrain types: the ground the body stands on."""

@@ -1,0 +1,49 @@
+# The paper's passive model walking at v_d = 1.5 m/s.
+# Pneumatic VAS and GAS muscles with series springs (Table 2), ankle and foot springs, and a back-drivable
+# quasi-direct-drive hip (armature 1.22e-2 kg·m²). Action levels: Table 3 (3 x 2 x 4 = 24 actions).
+name: passive_walk
+description: Passive model (pneumatic muscles with series springs, ankle/foot springs, QDD hip), v_d = 1.5 m/s
+body:
+  type: planar_biped
+terrain:
+  type: slope
+  angle: 0
+actuators:
+  vas:
+    type: pneumatic_spring
+    origin: vas.origin
+    route: [knee.wrap@knee.front]
+    insertion: vas.insertion
+    stiffness: 8000
+    damping: 100
+    levels: [400, 0, -400]
+  gas:
+    type: pneumatic_spring
+    origin: gas.origin
+    route: [knee.wrap@knee.back, gas.via, ankle.wrap@ankle.back]
+    insertion: gas.insertion
+    stiffness: 3000
+    damping: 100
+    levels: [0, -400]
+  hip:
+    type: quasi_direct_drive
+    mount: hip
+    armature: 1.22e-2
+    levels: [24, 18, -18, -24]
+passive:
+  ankle_spring: {type: joint_spring, mount: ankle, stiffness: 100, damping: 0.1}
+  foot_spring: {type: joint_spring, mount: foot, stiffness: 10, damping: 0.2}
+observation:
+  type: pixels
+  width: 64
+  height: 64
+  grayscale: true
+rewards:
+  forward_velocity: {target: 1.5, v0: 0.2, weight: auto}
+  pelvis_height: {z0: 0.7, weight: 1.0}
+control:
+  dt: 0.05
+  physics_dt: 0.001
+  episode_steps: 500
+agent:
+  type: dreamerv2

@@ -1,0 +1,37 @@
+# The paper's torque model walking at v_d = 1.5 m/s: high-reduction servos (Dynamixel PM54-060, 251:1) on the
+# hip, knee and ankle, armature 22.83 kg·m² each. Action levels: Table 4 (4 x 3 x 2 = 24 actions).
+#
+# Joint damping: the paper adds "high viscosity" without a value; we use 50 N·m·s/rad on every servo joint,
+# which gives the 22.83 kg·m² rotor a time constant of about 0.46 s.
+#
+# Ankle and foot springs: the paper removes only the pneumatic muscles and their spring-wires, so this model
+# keeps the ankle and foot springs of Table 2. The foot (toe) joint has no servo, and without its spring it
+# would flap freely; the ankle spring is negligible beside the servo's inertia and damping.
+name: torque_walk
+description: Torque model (high-reduction servos at hip, knee, ankle; ankle/foot springs kept), v_d = 1.5 m/s
+body:
+  type: planar_biped
+terrain:
+  type: slope
+  angle: 0
+actuators:
+  hip: {type: servo, mount: hip, armature: 22.83, damping: 300, levels: [753, 502, -502, -753]}
+  knee: {type: servo, mount: knee, armature: 22.83, damping: 300, levels: [502, 0, -251]}
+  ankle: {type: servo, mount: ankle, armature: 22.83, damping: 300, levels: [251, 0]}
+passive:
+  ankle_spring: {type: joint_spring, mount: ankle, stiffness: 100, damping: 0.1}
+  foot_spring: {type: joint_spring, mount: foot, stiffness: 10, damping: 0.2}
+observation:
+  type: pixels
+  width: 64
+  height: 64
+  grayscale: true
+rewards:
+  forward_velocity: {target: 1.5, v0: 0.2, weight: auto}
+  pelvis_height: {z0: 0.7, weight: 1.0}
+control:
+  dt: 0.05
+  physics_dt: 0.001
+  episode_steps: 500
+agent:
+  type: dreamerv2
