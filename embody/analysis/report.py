@@ -49,12 +49,10 @@ class _Report:
         self.out = out_dir
         self.md: list[str] = []
         self.missing: list[str] = []
-        self.figures: list[str] = []
 
     def save(self, fig: Figure, name: str, caption: str) -> None:
         fig.savefig(self.out / name, dpi=100)
         plt.close(fig)
-        self.figures.append(name)
         self.md.append(f"![{caption}]({name})\n\n*{caption}*\n")
 
     def section(self, title: str, *paragraphs: str) -> None:
@@ -121,7 +119,7 @@ def _world_model(rep: _Report, groups: dict[str, list[Run]]) -> None:
         fig = media.openloop_strip(data["real"], data["imagined"], context, title=f"{name} ({run.path.name})")
         rep.save(fig, f"openloop_{name}.png", f"{name}: real (top) and imagined (bottom) from {context} context frames")
         media.write_openloop_video(data["real"], data["imagined"], rep.out / f"openloop_{name}.mp4")
-        rep.md.append(f"[open-loop video]({f'openloop_{name}.mp4'})\n")
+        rep.md.append(f"[open-loop video](openloop_{name}.mp4)")
 
 
 def _limit_cycles(rep: _Report, groups: dict[str, list[Run]]) -> None:
@@ -144,8 +142,10 @@ def _limit_cycles(rep: _Report, groups: dict[str, list[Run]]) -> None:
         chosen = [files[i] for i in media.pick_frames(len(files), UMAP_EPISODES)]
         eps = [(f, load_npz(f)) for f in chosen]
         eps = [(f, e) for f, e in eps if "joint_angles" in e]
-        steps = [run.episode_env_step(f, e) for f, e in eps]
-        panels[f"{name} ({run.path.name})"] = limit_cycles.project_episodes([e["joint_angles"] for _, e in eps], steps)
+        if eps:
+            steps = [run.episode_env_step(f, e) for f, e in eps]
+            joints = [e["joint_angles"] for _, e in eps]
+            panels[f"{name} ({run.path.name})"] = limit_cycles.project_episodes(joints, steps)
     rep.section(
         "Limit cycles",
         "UMAP projection of the 6 joint angles of episodes saved across training, coloured by training progress "
@@ -180,7 +180,7 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
                      _pm([p.mean_s for p in periods], ".3f"), f"{paper:g}" if paper else "—"])
         ref = _human_reference(runs[0].speed, user)
         for joint in human.HUMAN_JOINTS:
-            source = ref.sources.get(joint, "**none: not compared** (no measured curve available)")
+            source = ref.sources.get(joint, "**none: not compared** (no measured curve available; give one with --human-reference)")
             ref_rows.append([name, human.gait_of_speed(runs[0].speed), joint, source])
         run, ep = typical[0]
         dt = run.episode_dt(ep)

@@ -177,6 +177,7 @@ def find_runs(paths: Iterable[Path]) -> list[Run]:
         if not inner:
             raise RunError(f"{path} is not a run directory: no {RECIPE_FILE} in it or its subfolders")
         runs.extend(load_run(p) for p in inner)
-    for run in runs:
+    unique = list({run.path.resolve(): run for run in runs}.values())  # a run named twice counts once
+    for run in unique:
         _ = run.body, run.speed  # fail early, with the run's name, on a recipe we cannot classify
-    return runs
+    return unique
