@@ -90,7 +90,7 @@ def make_run(
     period: float,
     energy_w: float,
     n_episodes: int = 8,
-    loss_tags: tuple[str, ...] = ("loss/reconstruction", "loss/reward", "loss/kl"),
+    loss_tags: tuple[str, ...] = ("train/rec_loss", "train/reward_loss", "train/kl_loss", "train/kl"),
     slope_speed: dict[int, float] | None = None,
     media: bool = True,
 ) -> Path:

@@ -23,7 +23,7 @@ def report(tmp_path_factory):
     root = tmp_path_factory.mktemp("runs")
     passive = make_run(root, "passive", 1.5, seed=0, period=0.37, energy_w=340.0)
     torque = make_run(root, "torque", 1.5, seed=1, period=0.45, energy_w=1272.0,
-                      loss_tags=("loss/reconstruction", "loss/reward"),
+                      loss_tags=("loss/reconstruction", "loss/reward", "train/actor_loss"),
                       slope_speed={-5: 0.4, -3: 0.9, 0: 1.5, 3: 1.1})
     out = root / "report"
     assert main(["analyze", str(passive), str(torque), "-o", str(out)]) == 0
@@ -59,7 +59,8 @@ def test_report_holds_every_table_and_the_numbers(report):
     assert "| passive_walk | passive | 1.5 | 1 | 0.370 ± 0.000 | 0.37 |" in markdown
     assert "| torque_walk | torque | -5 | 1 | 9.98 ± 0.00 |" in markdown  # 0.4 m/s × 24.95 s
     assert "| passive_walk | walking | hip | **none: not compared**" in markdown
-    assert "torque_walk: no TensorBoard loss tags for kl" in markdown
+    assert "torque_walk: no TensorBoard scalar for the kl loss" in markdown
+    assert "passive_walk: no TensorBoard scalar" not in markdown
     assert "PeerJ 2017;5:e3298" in markdown and "PeerJ 2018;6:e4640" in markdown
     assert "<table" in (report / "report.html").read_text()
 

@@ -28,3 +28,15 @@ def test_distance_is_relative_to_start():
     pelvis = np.stack([np.linspace(3.0, -1.0, 5), np.ones(5), np.zeros(5)], axis=1)
     assert distance(pelvis) == pytest.approx(-4.0)
     assert progress_x(pelvis)[0] == 0.0
+
+
+def test_world_model_loss_tags_are_recognised_in_both_styles():
+    from embody.analysis.curves import world_model_loss
+
+    assert world_model_loss("train/rec_loss") == "reconstruction"
+    assert world_model_loss("loss/reconstruction") == "reconstruction"
+    assert world_model_loss("train/reward_loss") == "reward"
+    assert world_model_loss("train/kl_loss") == "kl"
+    assert world_model_loss("train/kl") is None  # the raw KL is not a loss
+    assert world_model_loss("train/actor_loss") is None
+    assert world_model_loss("episode/return") is None

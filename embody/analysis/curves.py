@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -13,6 +14,24 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from embody.analysis.slopes import BODY_COLOURS  # noqa: E402
+
+# World-model losses by what they measure, matched in TensorBoard tags that contain "loss": the trainer logs
+# `train/rec_loss`, `train/reward_loss`, `train/kl_loss`; the `loss/reconstruction` style matches too.
+WORLD_MODEL_LOSSES = {
+    "reconstruction": re.compile(r"rec|image"),
+    "reward": re.compile(r"reward"),
+    "kl": re.compile(r"kl"),
+    "discount": re.compile(r"discount"),
+    "total": re.compile(r"model_loss|loss/model"),
+}
+
+
+def world_model_loss(tag: str) -> str | None:
+    """Which world-model loss a TensorBoard tag holds ('reconstruction', 'reward', 'kl', ...), or None."""
+    tag = tag.lower()
+    if "loss" not in tag or re.search(r"actor|critic", tag):
+        return None
+    return next((name for name, pattern in WORLD_MODEL_LOSSES.items() if pattern.search(tag)), None)
 
 
 @dataclass(frozen=True)

@@ -96,17 +96,23 @@ def _learning_curves(rep: _Report, groups: dict[str, list[Run]]) -> None:
 
 
 def _world_model(rep: _Report, groups: dict[str, list[Run]]) -> None:
-    rep.section("World model", "Losses over training from TensorBoard, mean ± sd over seeds.")
+    rep.section(
+        "World model",
+        "Reconstruction, reward and KL losses (and any other world-model loss logged) from TensorBoard, "
+        "mean ± sd over seeds; then open-loop predictions: real frames above the world model's, imagined from "
+        "context frames and the actions taken.",
+    )
     losses: dict[str, dict[str, tuple[str, curves.Curve]]] = {}
     for name, runs in groups.items():
         per_run = [lr for r in runs if (lr := read_losses(r.path / "tb"))]
-        tags = sorted({t for lr in per_run for t in lr})
+        tags = sorted({t for lr in per_run for t in lr if curves.world_model_loss(t)})
         for tag in tags:
             band = curves.seed_band([lr[tag] for lr in per_run if tag in lr])
             losses.setdefault(tag, {})[name] = (runs[0].body, band)
-        absent = [k for k in EXPECTED_LOSSES if not any(k in t for t in tags)]
+        found = {curves.world_model_loss(t) for t in tags}
+        absent = [k for k in EXPECTED_LOSSES if k not in found]
         if absent:
-            rep.missing.append(f"{name}: no TensorBoard loss tags for {', '.join(absent)} (looked for 'loss/' tags)")
+            rep.missing.append(f"{name}: no TensorBoard scalar for the {', '.join(absent)} loss in tb/")
     if losses:
         rep.save(curves.plot_losses(losses), "world_model_losses.png", "World-model losses over training")
     for name, runs in groups.items():

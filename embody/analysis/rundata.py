@@ -72,7 +72,7 @@ def load_npz(path: Path) -> dict[str, np.ndarray]:
 
 
 def read_losses(tb_dir: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """World-model loss scalars (tags containing 'loss/') as (steps, values); empty when there are none."""
+    """Scalars whose tag contains 'loss', as (steps, values) by tag; empty when there are none."""
     if not tb_dir.is_dir() or not any(tb_dir.rglob("events.out.tfevents*")):
         return {}
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
@@ -82,7 +82,7 @@ def read_losses(tb_dir: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         acc = EventAccumulator(str(events), size_guidance={"scalars": 0})
         acc.Reload()
         for tag in acc.Tags().get("scalars", []):
-            if "loss/" in tag:
+            if "loss" in tag.lower():
                 scalars = acc.Scalars(tag)
                 losses[tag] = (np.array([s.step for s in scalars], float), np.array([s.value for s in scalars]))
     return losses
