@@ -11,7 +11,7 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 TABLE_HEADERS = [
     "| group | body | v_d (m/s) | runs |",
     "| group | body | runs | recurrence, first episodes | recurrence, final episodes |",
-    "| group | body | v_d (m/s) | runs | period (s) | paper (s) |",
+    "| group | body | v_d (m/s) | runs | period (s) | cycles | distance (m) | paper (s) |",
     "| group | gait | joint | source |",
     "compared with paper",
     "| group | body | slope (deg) | trials | distance (m) |",
@@ -56,7 +56,8 @@ def test_report_holds_every_table_and_the_numbers(report):
     # 2 actuators × 340 W × 25 s = 17.0 kJ and 2 × 1272 W × 25 s = 63.6 kJ, beside the paper's values.
     assert "| passive_walk | 1.5 | passive | 1 | 17.0 ± 0.0 | 8.5 ± 0.0 | 17.0 ± 4.7 |" in markdown
     assert "| torque_walk | 1.5 | torque | 1 | 63.6 ± 0.0 | 31.8 ± 0.0 | 63.6 ± 20.0 |" in markdown
-    assert "| passive_walk | passive | 1.5 | 1 | 0.370 ± 0.000 | 0.37 |" in markdown
+    # 500 steps × 50 ms / 0.37 s: 67 strikes, 66 cycles; 1.5 m/s × 24.95 s = 37.4 m.
+    assert "| passive_walk | passive | 1.5 | 1 | 0.370 ± 0.000 | 66.0 ± 0.0 | 37.4 ± 0.0 | 0.37 |" in markdown
     assert "| torque_walk | torque | -5 | 1 | 9.98 ± 0.00 |" in markdown  # 0.4 m/s × 24.95 s
     assert "| passive_walk | walking | hip | **none: not compared**" in markdown
     assert "torque_walk: no TensorBoard scalar for the kl loss" in markdown

@@ -142,6 +142,9 @@ def _limit_cycles(rep: _Report, groups: dict[str, list[Run]]) -> None:
         if not final:
             rep.missing.append(f"{name}: no saved episodes with joint_angles, no limit-cycle analysis")
             continue
+        if any(len(r.episode_files()) < 2 * FINAL_EPISODES for r in runs):
+            rep.missing.append(f"{name}: fewer than {2 * FINAL_EPISODES} saved episodes in a run, so its first and "
+                               "final episodes overlap in the recurrence table")
         rows.append([name, runs[0].body, len(runs), _pm(first, ".3f"), _pm(final, ".3f")])
         run = runs[0]
         files = run.episode_files()
@@ -182,8 +185,10 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
             continue
         periods = [gait.gait_period(gait.foot_strikes(ep["contacts"][:, 0]), r.episode_dt(ep)) for r, ep in typical]
         paper = gait.PAPER_PERIOD_S.get(runs[0].speed) if runs[0].body == "passive" else None
-        rows.append([name, runs[0].body, f"{runs[0].speed:g}", len(periods),
-                     _pm([p.mean_s for p in periods], ".3f"), f"{paper:g}" if paper else "—"])
+        # Cycles and distance show whether the "gait" is walking at all: a fallen robot's contacts flicker too.
+        walked = [slopes.distance(ep["pelvis"]) for _, ep in typical if "pelvis" in ep]
+        rows.append([name, runs[0].body, f"{runs[0].speed:g}", len(periods), _pm([p.mean_s for p in periods], ".3f"),
+                     _pm([p.n_cycles for p in periods], ".1f"), _pm(walked, ".1f"), f"{paper:g}" if paper else "—"])
         ref = _human_reference(runs[0].speed, user)
         for joint in human.HUMAN_JOINTS:
             source = ref.sources.get(joint, "**none: not compared** (no measured curve available; give one with --human-reference)")
@@ -197,7 +202,8 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
         fig = gait.plot_gait(ep["contacts"], dt, profiles, ref.curves, colour, f"{name} ({run.path.name})")
         rep.save(fig, f"gait_{name}.png", f"{name}: footprints and right-leg joint angles vs human (black)")
     if rows:
-        rep.md.append(_table(["group", "body", "v_d (m/s)", "runs", "period (s)", "paper (s)"], rows) + "\n")
+        headers = ["group", "body", "v_d (m/s)", "runs", "period (s)", "cycles", "distance (m)", "paper (s)"]
+        rep.md.append(_table(headers, rows))
         rep.md.append("Paper periods are for the passive model; humans: 0.9 s walking, 0.7 s running.\n")
     if ref_rows:
         rep.md.append("Human reference curves used:\n\n" + _table(["group", "gait", "joint", "source"], ref_rows))
