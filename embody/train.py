@@ -48,6 +48,7 @@ class TrainConfig(BaseModel):
     memmap: bool = False  # keep the replay buffer memory-mapped under the run dir instead of in RAM
     save_episodes: bool = True  # write episodes/ep{idx:06d}.npz trajectories
     keep_checkpoints: int = 1
+    torch_threads: int = 0  # intra-op CPU threads; 0 = torch's default. 1 is fastest for tiny nets on a busy CPU
 
 
 def _make_agent(agent_config: Any, observation_spec: Any, action_spec: Any, device: str) -> Any:
@@ -125,8 +126,14 @@ def train(
     if not resuming:
         _fresh_run_dir(run_dir)
     (run_dir / "episodes").mkdir(exist_ok=True)
-    (run_dir / "recipe.resolved.yaml").write_text(recipe_yaml if recipe_yaml is not None else _yaml(agent_config, cfg))
+    resolved = recipe_yaml if recipe_yaml is not None else _yaml(agent_config, cfg)
+    if resuming and _changed_beyond_train(run_dir / "recipe.resolved.yaml", resolved):
+        raise UserError(f"{run_dir}: the recipe changed (beyond its train section) since the run started; "
+                        "pass --force to start over")  # fmt: skip
+    (run_dir / "recipe.resolved.yaml").write_text(resolved)
 
+    if cfg.torch_threads:
+        torch.set_num_threads(cfg.torch_threads)
     random.seed(cfg.seed)
     np.random.seed(cfg.seed)
     torch.manual_seed(cfg.seed)
@@ -216,6 +223,17 @@ def train(
     summary = {**counters, "seconds": elapsed, "steps_per_second": (counters["env_step"] - start_step) / elapsed}
     (run_dir / "DONE").write_text(json.dumps(summary, indent=2))
     return summary
+
+
+def _changed_beyond_train(path: Path, new_yaml: str) -> bool:
+    """Whether a resumed run's recipe differs from the stored one outside ``train`` (which may grow steps)."""
+    import yaml
+
+    if not path.exists():
+        return False
+    old, new = yaml.safe_load(path.read_text()) or {}, yaml.safe_load(new_yaml) or {}
+    old.pop("train", None), new.pop("train", None)
+    return old != new
 
 
 def _yaml(agent_config: Any, train_config: TrainConfig) -> str:

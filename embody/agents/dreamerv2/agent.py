@@ -86,14 +86,22 @@ class DreamerV2Agent:
         opt.step()
         return float(norm)
 
+    def _update_world_model(self, batch: TensorDict) -> tuple[State, dict[str, Tensor]]:
+        wm_loss, post, metrics = self.world_model.loss(batch)
+        metrics["model_grad_norm"] = torch.tensor(self._clip_step(wm_loss, self.world_model, self.model_opt))
+        return post, metrics
+
+    def update_world_model(self, batch: TensorDict) -> dict[str, float]:
+        """One world-model step only (no behaviour learning) → its scalar losses."""
+        _, metrics = self._update_world_model(batch.to(self.device))
+        return {k: float(v.detach()) for k, v in metrics.items()}
+
     def update(self, batch: TensorDict) -> dict[str, float]:
         """One DreamerV2 update (world model, then actor and critic in imagination) → scalar losses.
 
         ``batch`` is (B, T) with the keys documented in ``world_model``; ``action`` is one-hot float."""
         batch = batch.to(self.device)
-        self.world_model.train()
-        wm_loss, post, metrics = self.world_model.loss(batch)
-        metrics["model_grad_norm"] = torch.tensor(self._clip_step(wm_loss, self.world_model, self.model_opt))
+        post, metrics = self._update_world_model(batch)
         start = State(post.h.reshape(-1, post.h.shape[-1]), post.z.reshape(-1, *post.z.shape[-2:]))
         terminal = batch["is_terminal"].reshape(-1)
         actor_loss, critic_loss, bmetrics = self.behavior.loss(self.world_model, start, terminal)

@@ -1,0 +1,70 @@
+"""Train an agent on a recipe: `embody run RECIPE`; running it again resumes an unfinished run.
+
+The run directory is runs/<recipe name>/seed<k>/ (recipe.resolved.yaml, meta.json, metrics.csv, eval.csv, tb/,
+checkpoints/, episodes/, learning_curve.png, DONE). A finished run is kept unless --force is given. Ctrl-C
+saves a checkpoint first. Full scale on a GPU is `--device cuda --size paper`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import torch
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The `embody run` flags."""
+    parser.add_argument("recipe", metavar="RECIPE", help="recipe YAML file, e.g. presets/passive_walk.yaml")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a recipe field, e.g. --set train.steps=5000 (repeatable)")  # fmt: skip
+    parser.add_argument("--size", choices=["tiny", "dmc", "paper"], help="agent size preset (agent.size)")
+    parser.add_argument("--steps", type=int, help="env-step budget (train.steps)")
+    parser.add_argument("--seed", type=int, help="seed (train.seed); also names the run dir seed<k>")
+    parser.add_argument("--device", choices=["auto", "cpu", "cuda"], default="auto",
+                        help="where the agent learns; auto = cuda if available (the simulator stays on the CPU)")  # fmt: skip
+    parser.add_argument("--out", default="runs", help="root of the run directories (default: runs/)")
+    parser.add_argument("--force", action="store_true", help="overwrite a finished (or any existing) run")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def resolve_device(name: str) -> str:
+    """``auto`` → cuda if available, else cpu; ``cuda`` without a GPU is a user error."""
+    from embody.cli import UserError
+
+    if name == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if name == "cuda" and not torch.cuda.is_available():
+        raise UserError("--device cuda: no CUDA device is available")
+    return name
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load the recipe, apply the flags, and train (or resume) its run directory."""
+    from embody import recipe as recipes
+    from embody.env import make_env
+    from embody.train import train
+
+    overrides = list(args.set)
+    if args.size:
+        overrides.append(f"agent.size={args.size}")
+    if args.steps is not None:
+        overrides.append(f"train.steps={args.steps}")
+    if args.seed is not None:
+        overrides.append(f"train.seed={args.seed}")
+    recipe = recipes.load(args.recipe, overrides)
+    device = resolve_device(args.device)
+    run_dir = Path(args.out) / recipe.name / f"seed{recipe.train.seed}"
+
+    def env_factory():  # the physics runs on the CPU whatever the learner's device
+        return make_env(recipe, device="cpu")
+
+    try:
+        summary = train(env_factory, recipe.agent, recipe.train, run_dir, device=device,
+                        recipe_yaml=recipes.dump(recipe), force=args.force, progress=not args.no_progress)  # fmt: skip
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: checkpoint saved in {run_dir}; run the same command to resume")
+        return 130
+    print(f"{run_dir}: {summary['env_step']} env steps, {summary['episode']} episodes, "
+          f"{summary['updates']} updates, {summary['steps_per_second']:.1f} steps/s")  # fmt: skip
+    return 0

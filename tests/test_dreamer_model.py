@@ -1,0 +1,180 @@
+"""DreamerV2 unit tests on tiny sizes: losses, gradients, KL balance, λ-returns, slow critic, determinism."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+from dreamer_fixtures import agent, config, synthetic_replay
+
+from embody.agents.dreamerv2.behavior import lambda_return
+from embody.agents.dreamerv2.world_model import categorical_kl, kl_balance_loss
+
+LOSSES = ["model_loss", "rec_loss", "reward_loss", "discount_loss", "kl_loss", "actor_loss", "critic_loss"]
+
+
+@pytest.mark.parametrize("pixels", [False, True])
+def test_every_loss_is_a_finite_scalar(pixels: bool) -> None:
+    ag = agent(pixels)
+    batch = synthetic_replay(pixels).sample(4)
+    assert batch.batch_size == torch.Size([4, 12])
+    total, post, terms = ag.world_model.loss(batch)
+    assert total.shape == () and all(terms[k].shape == () for k in terms)
+    assert post.h.shape == (4, 12, 32) and post.z.shape == (4, 12, 8, 8)
+    out = ag.update(batch)
+    for key in LOSSES:
+        assert math.isfinite(out[key]), key
+    assert out["kl_loss"] >= ag.cfg.kl_free - 1e-6  # free nats clip both KL terms from below
+
+
+@pytest.mark.parametrize("pixels", [False, True])
+def test_one_update_changes_every_trained_parameter(pixels: bool) -> None:
+    # kl_free=0 so that the prior gets a gradient at once: at initialisation the KL is below the free nats,
+    # which (correctly) gives the prior network no gradient; test_one_update_changes_every_group checks defaults.
+    ag = agent(pixels, kl_free=0.0)
+    groups = {"world_model": ag.world_model, "actor": ag.behavior.actor, "critic": ag.behavior.critic}
+    before = {g: [p.detach().clone() for p in m.parameters()] for g, m in groups.items()}
+    slow_before = [p.clone() for p in ag.behavior.slow_critic.parameters()]
+    ag.update(synthetic_replay(pixels).sample(4))
+    for g, m in groups.items():
+        names = [n for n, _ in m.named_parameters()]
+        for name, p0, p1 in zip(names, before[g], m.parameters(), strict=True):
+            assert not torch.equal(p0, p1), f"{g}.{name} did not change"
+    assert all(torch.equal(a, b) for a, b in zip(slow_before, ag.behavior.slow_critic.parameters(), strict=True))
+
+
+def test_one_update_changes_every_group_with_the_default_free_nats() -> None:
+    ag = agent(True)
+    groups = {"world_model": ag.world_model, "actor": ag.behavior.actor, "critic": ag.behavior.critic}
+    before = {g: torch.cat([p.detach().flatten() for p in m.parameters()]) for g, m in groups.items()}
+    ag.update(synthetic_replay(True).sample(4))
+    for g, m in groups.items():
+        assert not torch.equal(before[g], torch.cat([p.detach().flatten() for p in m.parameters()])), g
+
+
+def test_world_model_loss_falls_on_a_fixed_batch() -> None:
+    ag = agent(False)
+    batch = synthetic_replay(False).sample(4)
+    first = ag.update_world_model(batch)["model_loss"]
+    for _ in range(199):
+        last = ag.update_world_model(batch)["model_loss"]
+    assert last <= 0.7 * first, (first, last)
+
+
+def test_kl_balance_splits_gradients_between_prior_and_posterior() -> None:
+    torch.manual_seed(0)
+    post = torch.randn(6, 4, 5, requires_grad=True)
+    prior = torch.randn(6, 4, 5, requires_grad=True)
+    loss, raw = kl_balance_loss(post, prior, balance=0.8, free=0.0)
+    g_post, g_prior = torch.autograd.grad(loss, [post, prior])
+    plain = categorical_kl(post, prior).mean()
+    p_post, p_prior = torch.autograd.grad(plain, [post, prior])
+    torch.testing.assert_close(g_prior, 0.8 * p_prior)
+    torch.testing.assert_close(g_post, 0.2 * p_post)
+    torch.testing.assert_close(loss, plain)  # both terms have the same value; only the gradients are split
+    assert raw > 0
+    # Below the free nats neither side gets a gradient.
+    loss, _ = kl_balance_loss(post, prior, balance=0.8, free=raw.item() + 1.0)
+    g_post, g_prior = torch.autograd.grad(loss, [post, prior])
+    assert g_post.abs().max() == 0 and g_prior.abs().max() == 0
+
+
+def test_kl_is_summed_over_the_categoricals() -> None:
+    post, prior = torch.randn(3, 7, 4), torch.randn(3, 7, 4)
+    per_var = (post.softmax(-1) * (post.log_softmax(-1) - prior.log_softmax(-1))).sum(-1)
+    torch.testing.assert_close(categorical_kl(post, prior), per_var.sum(-1))
+
+
+def test_lambda_returns_match_a_hand_computed_example() -> None:
+    # H = 3, one trajectory; reward[t] = r(s_{t+1}), disc[t] = γ·c(s_{t+1}), next_value[t] = v(s_{t+1}).
+    reward = torch.tensor([[1.0], [2.0], [3.0]])
+    next_value = torch.tensor([[10.0], [20.0], [30.0]])
+    disc = torch.tensor([[0.9], [0.9], [0.5]])
+    lam = 0.5
+    r2 = 3.0 + 0.5 * 30.0  # bootstrapped with v(s_3): 18.0
+    r1 = 2.0 + 0.9 * (0.5 * 20.0 + 0.5 * r2)  # 2 + 0.9 * 19 = 19.1
+    r0 = 1.0 + 0.9 * (0.5 * 10.0 + 0.5 * r1)  # 1 + 0.9 * 14.55 = 14.095
+    torch.testing.assert_close(lambda_return(reward, next_value, disc, lam), torch.tensor([[r0], [r1], [r2]]))
+    # λ = 0 is the one-step TD target, λ = 1 the discounted Monte-Carlo return bootstrapped at the end.
+    torch.testing.assert_close(lambda_return(reward, next_value, disc, 0.0), reward + disc * next_value)
+    mc0 = 1 + 0.9 * (2 + 0.9 * (3 + 0.5 * 30))
+    assert lambda_return(reward, next_value, disc, 1.0)[0, 0].item() == pytest.approx(mc0)
+
+
+def test_slow_critic_changes_only_every_100_updates() -> None:
+    ag = agent(False, batch_size=2, batch_length=6, horizon=3)
+    replay = synthetic_replay(False)
+    replay.slice_len = 6
+    slow = lambda: [p.clone() for p in ag.behavior.slow_critic.parameters()]  # noqa: E731
+    critic = lambda: [p.clone() for p in ag.behavior.critic.parameters()]  # noqa: E731
+    initial = slow()
+    for _ in range(99):
+        ag.update(replay.sample(2))
+        assert all(torch.equal(a, b) for a, b in zip(initial, slow(), strict=True))
+    assert not all(torch.equal(a, b) for a, b in zip(initial, critic(), strict=True))
+    ag.update(replay.sample(2))  # update 100: the critic is copied
+    assert all(torch.equal(a, b) for a, b in zip(critic(), slow(), strict=True))
+    copied = slow()
+    ag.update(replay.sample(2))
+    assert all(torch.equal(a, b) for a, b in zip(copied, slow(), strict=True))
+
+
+def _first_losses(seed: int, precision: str = "fp32", pixels: bool = False) -> list[dict[str, float]]:
+    ag = agent(pixels, seed=seed, precision=precision)
+    replay = synthetic_replay(pixels)
+    torch.manual_seed(seed + 1)
+    return [ag.update(replay.sample(4)) for _ in range(3)]
+
+
+def test_same_seed_gives_the_same_first_three_updates() -> None:
+    a, b = _first_losses(3), _first_losses(3)
+    assert a == b
+    assert a != _first_losses(4)
+
+
+@pytest.mark.parametrize("pixels", [False, True])
+def test_bf16_losses_track_fp32(pixels: bool) -> None:
+    f32, b16 = _first_losses(0, "fp32", pixels), _first_losses(0, "bf16", pixels)
+    for key in ["model_loss", "rec_loss", "reward_loss", "discount_loss", "kl_loss"]:
+        for x, y in zip(f32, b16, strict=True):
+            assert y[key] == pytest.approx(x[key], rel=0.05, abs=0.02), key
+
+
+def test_act_keeps_recurrent_state_and_resets() -> None:
+    ag = agent(True)
+    ag.reset()
+    obs = torch.zeros(1, 64, 64, dtype=torch.uint8)
+    a = ag.act(obs)
+    assert a.shape == (3,) and a.sum() == 1
+    h1 = ag._state.h.clone()
+    ag.act(obs)
+    assert not torch.equal(h1, ag._state.h)  # the state carries over between steps
+    ag.reset()
+    assert ag._state.h.abs().sum() == 0
+    greedy = [ag.act(obs, explore=False) for _ in range(2)]
+    assert all(g.sum() == 1 for g in greedy)
+
+
+def test_state_dict_round_trip_includes_optimisers() -> None:
+    ag = agent(False)
+    ag.update(synthetic_replay(False).sample(4))
+    other = agent(False, seed=9)
+    other.load_state_dict(ag.state_dict())
+    assert other.behavior.updates == 1
+    assert other.model_opt.state_dict()["state"].keys() == ag.model_opt.state_dict()["state"].keys()
+    for p, q in zip(ag.world_model.parameters(), other.world_model.parameters(), strict=True):
+        assert torch.equal(p, q)
+
+
+def test_config_sizes_and_overrides() -> None:
+    assert config(size="dmc", deter=None, hidden=None, mlp_units=None, cnn_depth=None, stoch=None,
+                  classes=None).deter == 200  # fmt: skip
+    from embody.agents.dreamerv2 import DreamerV2Config
+
+    paper = DreamerV2Config(size="paper")
+    assert (paper.deter, paper.hidden, paper.cnn_depth, paper.mlp_units, paper.mlp_layers) == (600, 600, 48, 400, 4)
+    assert (paper.stoch, paper.classes, paper.kl_balance, paper.horizon) == (32, 32, 0.8, 15)
+    assert DreamerV2Config(size="paper", deter=300).deter == 300
+    with pytest.raises(ValueError):
+        DreamerV2Config(size="paper", nonsense=1)
