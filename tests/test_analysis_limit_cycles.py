@@ -18,3 +18,14 @@ def test_periodic_orbit_recurs_more_than_random_walk():
 def test_fixed_point_is_fully_recurrent_and_short_input_is_nan():
     assert recurrence_rate(np.zeros((100, 6))) == 1.0
     assert np.isnan(recurrence_rate(np.zeros((10, 6))))
+
+
+def test_projection_is_deterministic_subsampled_and_coloured_by_progress():
+    from embody.analysis.limit_cycles import project_episodes
+
+    episodes = [gait_episode(0.37, 1.5, 1.0, order=o, seed=i)["joint_angles"] for i, o in enumerate([0.0, 0.5, 1.0])]
+    a = project_episodes(episodes, [500, 1000, 1500], max_points=300)
+    b = project_episodes(episodes, [500, 1000, 1500], max_points=300)
+    assert a.xy.shape == (len(a.progress), 2) and len(a.progress) <= 300
+    np.testing.assert_array_equal(a.xy, b.xy)
+    assert a.progress[0] == 0.0 and a.progress[-1] == 1.0 and np.all(np.diff(a.progress) >= 0)

@@ -31,12 +31,13 @@ def recurrence_rate(states: np.ndarray, eps: float = 0.4, theiler: int = 20) -> 
     x = x - x.mean(axis=0)
     sd = x.std(axis=0)
     x = x / np.where(sd > 0, sd, 1.0)
-    dist = np.sqrt(((x[:, None, :] - x[None, :, :]) ** 2).sum(axis=-1))
+    sq = (x**2).sum(axis=1)
+    dist2 = sq[:, None] + sq[None, :] - 2.0 * x @ x.T  # (T, T) only, not (T, T, D): long episodes fit in memory
     lag = np.abs(np.arange(len(x))[:, None] - np.arange(len(x))[None, :])
     far = lag >= theiler
     if not far.any():
         return float("nan")
-    return float((dist[far] < eps * np.sqrt(x.shape[1])).mean())
+    return float((dist2[far] < eps**2 * x.shape[1]).mean())
 
 
 @dataclass(frozen=True)

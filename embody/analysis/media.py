@@ -13,8 +13,8 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 
-def pick_frames(n_total: int, n: int) -> np.ndarray:
-    """`n` evenly spaced frame indices out of `n_total` (all of them when there are fewer)."""
+def evenly_spaced(n_total: int, n: int) -> np.ndarray:
+    """`n` evenly spaced indices out of `n_total`, first and last included (all of them when there are fewer)."""
     return np.unique(np.linspace(0, n_total - 1, min(n, n_total)).round().astype(int))
 
 
@@ -26,7 +26,7 @@ def _show(ax: plt.Axes, frame: np.ndarray) -> None:
 
 def snapshot_strip(frames: np.ndarray, dt: float, n: int = 8, title: str = "") -> Figure:
     """A row of `n` frames evenly spaced over the episode, each labelled with its time."""
-    idx = pick_frames(len(frames), n)
+    idx = evenly_spaced(len(frames), n)
     fig, axes = plt.subplots(1, len(idx), figsize=(1.6 * len(idx), 2.0), squeeze=False)
     for ax, i in zip(axes[0], idx, strict=True):
         _show(ax, frames[i])
@@ -38,7 +38,7 @@ def snapshot_strip(frames: np.ndarray, dt: float, n: int = 8, title: str = "") -
 
 def openloop_strip(real: np.ndarray, imagined: np.ndarray, context: int, n: int = 10, title: str = "") -> Figure:
     """Real frames above the world model's frames; the first `context` frames were observed, the rest imagined."""
-    idx = pick_frames(len(real), n)
+    idx = evenly_spaced(len(real), n)
     fig, axes = plt.subplots(2, len(idx), figsize=(1.4 * len(idx), 3.2), squeeze=False)
     for col, i in enumerate(idx):
         _show(axes[0][col], real[i])

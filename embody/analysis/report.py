@@ -148,7 +148,7 @@ def _limit_cycles(rep: _Report, groups: dict[str, list[Run]]) -> None:
         rows.append([name, runs[0].body, len(runs), _pm(first, ".3f"), _pm(final, ".3f")])
         run = runs[0]
         files = run.episode_files()
-        chosen = [files[i] for i in media.pick_frames(len(files), UMAP_EPISODES)]
+        chosen = [files[i] for i in media.evenly_spaced(len(files), UMAP_EPISODES)]
         eps = [(f, load_npz(f)) for f in chosen]
         eps = [(f, e) for f, e in eps if "joint_angles" in e]
         if eps:
