@@ -38,6 +38,11 @@ def _pm(values: Sequence[float], fmt: str = ".2f") -> str:
     return "—" if np.isnan(mean) else f"{mean:{fmt}} ± {sd:{fmt}}"
 
 
+def _slug(name: str) -> str:
+    """A recipe name made safe as part of a file name."""
+    return re.sub(r"[^\w.-]", "_", name)
+
+
 def _speed_title(speed: float) -> str:
     return f"{human.gait_of_speed(speed)} {speed:g} m/s"
 
@@ -123,9 +128,9 @@ def _world_model(rep: _Report, groups: dict[str, list[Run]]) -> None:
         data = load_npz(run.path / "eval" / "openloop.npz")
         context = int(data.get("context", 5))
         fig = media.openloop_strip(data["real"], data["imagined"], context, title=f"{name} ({run.path.name})")
-        rep.save(fig, f"openloop_{name}.png", f"{name}: real (top) and imagined (bottom) from {context} context frames")
-        media.write_openloop_video(data["real"], data["imagined"], rep.out / f"openloop_{name}.mp4")
-        rep.md.append(f"[open-loop video](openloop_{name}.mp4)")
+        rep.save(fig, f"openloop_{_slug(name)}.png", f"{name}: real (top) and imagined (bottom) from {context} context frames")
+        media.write_openloop_video(data["real"], data["imagined"], rep.out / f"openloop_{_slug(name)}.mp4")
+        rep.md.append(f"[open-loop video](openloop_{_slug(name)}.mp4)")
 
 
 def _limit_cycles(rep: _Report, groups: dict[str, list[Run]]) -> None:
@@ -200,7 +205,7 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
             rep.missing.append(f"{name}: fewer than two right-foot strikes in {run.path.name}, no joint curves")
         colour = slopes.BODY_COLOURS.get(run.body, "tab:gray")
         fig = gait.plot_gait(ep["contacts"], dt, profiles, ref.curves, colour, f"{name} ({run.path.name})")
-        rep.save(fig, f"gait_{name}.png", f"{name}: footprints and right-leg joint angles vs human (black)")
+        rep.save(fig, f"gait_{_slug(name)}.png", f"{name}: footprints and right-leg joint angles vs human (black)")
     if rows:
         headers = ["group", "body", "v_d (m/s)", "runs", "period (s)", "cycles", "distance (m)", "paper (s)"]
         rep.md.append(_table(headers, rows))
@@ -289,7 +294,7 @@ def _snapshots(rep: _Report, groups: dict[str, list[Run]]) -> None:
             continue
         data = load_npz(run.path / "eval" / "frames_slope+0.npz")
         fig = media.snapshot_strip(data["frames"], run.episode_dt(data), title=f"{name} ({run.path.name})")
-        rep.save(fig, f"snapshots_{name}.png", f"{name}: snapshots")
+        rep.save(fig, f"snapshots_{_slug(name)}.png", f"{name}: snapshots")
 
 
 ATTRIBUTION = "\n".join(
