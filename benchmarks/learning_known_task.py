@@ -22,8 +22,9 @@ from embody.train import TrainConfig, train
 
 # The tiny agent with a few CartPole-specific choices, all plain config overrides.
 # Learning rates nearer DreamerV2's DMC set (model 3e-4, actor 1e-4, critic 2e-4) than its Atari set, because
-# the budget is only 20k env steps (~4k updates); fp32 because tiny matmuls gain nothing from bf16 casts.
-AGENT = {"size": "tiny", "precision": "fp32", "train_every": 5, "model_lr": 3e-4, "actor_lr": 1e-4,
+# the budget is only 20k env steps; one update per 10 env steps (~2k updates) keeps it within 30 min on 2
+# busy cores; fp32 because tiny matmuls gain nothing from bf16 casts.
+AGENT = {"size": "tiny", "precision": "fp32", "train_every": 10, "model_lr": 3e-4, "actor_lr": 1e-4,
          "critic_lr": 2e-4}  # fmt: skip
 TRAIN = {"prefill_episodes": 10, "pretrain_updates": 100, "eval_every": 0, "checkpoint_every": 100_000,
          "log_every": 1_000, "replay_capacity": 100_000, "save_episodes": False}  # fmt: skip

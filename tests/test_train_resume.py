@@ -1,0 +1,122 @@
+"""The training loop end to end on CartPole: run-dir contents, SIGKILL + resume, Ctrl-C, finished-run guard."""
+
+from __future__ import annotations
+
+import csv
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from embody.cli import UserError
+from embody.replay import Replay
+
+SCRIPT = """
+import sys, torch
+torch.set_num_threads(1)
+from torchrl.envs import GymEnv
+from embody.agents.dreamerv2 import DreamerV2Config
+from embody.train import TrainConfig, train
+agent = DreamerV2Config(size="tiny", deter=32, hidden=32, stoch=4, classes=4, mlp_units=32, batch_size=4,
+                        batch_length=10, horizon=3, train_every=10, precision="fp32")
+cfg = TrainConfig(steps=int(sys.argv[2]), prefill_episodes=3, eval_every=200, eval_episodes=1,
+                  checkpoint_every=int(sys.argv[3]), log_every=100, replay_capacity=5000, seed=1)
+train(lambda: GymEnv("CartPole-v1"), agent, cfg, sys.argv[1], progress=False)
+"""
+
+
+def _start(tmp_path: Path, run_dir: Path, steps: int, every: int) -> subprocess.Popen:
+    script = tmp_path / "train_cartpole.py"
+    script.write_text(SCRIPT)
+    return subprocess.Popen([sys.executable, str(script), str(run_dir), str(steps), str(every)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)  # fmt: skip
+
+
+def _wait_for(path: Path, proc: subprocess.Popen, timeout: float = 180) -> None:
+    t0 = time.time()
+    while not path.exists():
+        assert proc.poll() is None, proc.stderr.read().decode()[-2000:] if proc.stderr else ""
+        assert time.time() - t0 < timeout, f"{path} never appeared"
+        time.sleep(0.05)
+
+
+def _rows(run_dir: Path) -> list[dict[str, str]]:
+    with (run_dir / "metrics.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+def _latest(run_dir: Path) -> Path:
+    root = run_dir / "checkpoints"
+    return root / (root / "latest").read_text().strip()
+
+
+def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
+    run_dir = tmp_path / "runs" / "cartpole" / "seed1"
+    proc = _start(tmp_path, run_dir, steps=700, every=150)
+    _wait_for(run_dir / "checkpoints" / "latest", proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    saved = tmp_path / "saved_checkpoint"
+    shutil.copytree(_latest(run_dir), saved)
+    at_ckpt = torch.load(saved / "state.pt", weights_only=False)["counters"]
+    assert at_ckpt["env_step"] >= 150 and at_ckpt["episode"] > 0
+    assert not (run_dir / "DONE").exists()
+
+    resumed = subprocess.run([sys.executable, str(tmp_path / "train_cartpole.py"), str(run_dir), "700", "150"],
+                             capture_output=True, timeout=600)  # fmt: skip
+    assert resumed.returncode == 0, resumed.stderr.decode()[-3000:]
+    assert (run_dir / "DONE").exists()
+
+    rows = _rows(run_dir)
+    assert [int(r["episode"]) for r in rows] == list(range(len(rows)))  # none duplicated, none missing
+    steps = [int(r["env_step"]) for r in rows]
+    assert steps == sorted(steps) and len(set(steps)) == len(steps) and steps[-1] >= 700
+    assert sum(int(r["length"]) for r in rows) == steps[-1]  # every step belongs to exactly one row
+    row = rows[at_ckpt["episode"] - 1]
+    assert int(row["env_step"]) == at_ckpt["env_step"]
+    assert len(list((run_dir / "episodes").glob("ep*.npz"))) == len(rows)
+
+    # The final replay buffer starts with exactly the transitions it held at the checkpoint.
+    before, after = Replay(5000, "observation", 2, 10), Replay(5000, "observation", 2, 10)
+    before.loads(saved / "replay")
+    after.loads(_latest(run_dir) / "replay")
+    n = before.count
+    assert n == len(before) > 0 and after.count == len(after) > n
+    old, new = before.buffer.storage[:n], after.buffer.storage[:n]
+    for key in ("observation", "action", "reward", "is_first", "is_terminal"):
+        assert torch.equal(old[key], new[key]), key
+    assert after.count == steps[-1] + len(rows)  # one row per step plus the reset row of each episode
+
+    for name in ("recipe.resolved.yaml", "meta.json", "learning_curve.png", "eval.csv"):
+        assert (run_dir / name).exists(), name
+    assert any((run_dir / "tb").iterdir())
+    ep = np.load(run_dir / "episodes" / "ep000000.npz")
+    assert ep["reward"].shape == ep["action"].shape == (int(rows[0]["length"]),)
+
+
+def test_ctrl_c_saves_a_checkpoint(tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    proc = _start(tmp_path, run_dir, steps=100_000, every=10**9)
+    _wait_for(run_dir / "metrics.csv", proc)
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    proc.wait(timeout=120)
+    assert proc.returncode != 0
+    state = torch.load(_latest(run_dir) / "state.pt", weights_only=False)
+    assert state["counters"]["env_step"] > 0
+    assert len(_rows(run_dir)) == state["counters"]["episode"]
+
+
+def test_finished_run_is_not_overwritten_without_force(tmp_path: Path) -> None:
+    from embody.agents.dreamerv2 import DreamerV2Config
+    from embody.train import TrainConfig, train
+
+    (tmp_path / "DONE").write_text("{}")
+    with pytest.raises(UserError, match="--force"):
+        train(lambda: None, DreamerV2Config(), TrainConfig(), tmp_path)
