@@ -20,6 +20,9 @@ class JointMotorConfig(ActuatorConfig):
     mount: str
     armature: float = Field(ge=0, description="reflected rotor inertia [kg·m²]")
     damping: float = Field(0.0, ge=0, description="joint viscous damping [N·m·s/rad]")
+    limit_solref: tuple[float, float] | None = Field(
+        None, description="joint-limit (time constant, damping ratio); None keeps the body's"
+    )
 
 
 class JointMotor:
@@ -39,6 +42,8 @@ class JointMotor:
             # Additive, so a passive element on the same joint keeps its own inertia and damping.
             jnt.armature += c.armature
             jnt.damping = jnt.damping + [c.damping, 0.0, 0.0]
+            if c.limit_solref is not None:
+                jnt.solref_limit = list(c.limit_solref)
             ctx.spec.add_actuator(
                 name=names[-1], target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=[1, 0, 0, 0, 0, 0],
                 ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE, ctrlrange=[min(c.levels), max(c.levels)],

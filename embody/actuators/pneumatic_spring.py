@@ -60,6 +60,7 @@ class PneumaticSpring:
             piston.explicitinertial = True
             piston.mass = c.piston_mass
             piston.inertia = [1e-6, 1e-6, 1e-6]
+            piston.ipos = [0, 0, 0]
             slide = piston.add_joint(
                 name=f"{self.name}_piston_{side}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, -1],
                 limited=mujoco.mjtLimited.mjLIMITED_TRUE, range=[-c.travel, 0.0], armature=c.piston_armature,

@@ -75,6 +75,7 @@ class PlanarBiped:
         pelvis.explicitinertial = True
         pelvis.mass = c.pelvis_mass
         pelvis.inertia = [0.02, 0.02, 0.02]
+        pelvis.ipos = [0, 0, 0]  # an unset (NaN) ipos would drop the inertial from the exported MJCF
         for axis, name in (([1, 0, 0], "pelvis_x"), ([0, 0, 1], "pelvis_z")):
             pelvis.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
         pelvis.add_geom(
