@@ -6,6 +6,8 @@ Every step's tensordict carries the reward terms under ("reward_terms", name) an
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import torch
 from pydantic import BaseModel
@@ -13,6 +15,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, OneHot, Unbounded
 from torchrl.envs import EnvBase
 
+from embody.recipe import load
 from embody.sim import Simulation
 
 DIAGNOSTICS = {"joint_angles": 6, "foot_joint": 2, "pelvis": 3}
@@ -87,6 +90,11 @@ class EmbodyEnv(EnvBase):
         super().close(raise_if_closed=raise_if_closed)
 
 
-def make_env(recipe: BaseModel, device: str | torch.device = "cpu", seed: int | None = None) -> EmbodyEnv:
-    """The TorchRL environment of a loaded recipe."""
+def make_env(
+    recipe: BaseModel | str | Path, overrides: list[str] | None = None, device: str | torch.device = "cpu",
+    seed: int | None = None,
+) -> EmbodyEnv:
+    """The TorchRL environment of a recipe, given loaded or as a path (picklable, for ParallelEnv workers)."""
+    if not isinstance(recipe, BaseModel):
+        recipe = load(recipe, overrides)
     return EmbodyEnv(recipe, device=device, seed=seed)

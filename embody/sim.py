@@ -12,8 +12,8 @@ import mujoco
 import numpy as np
 from pydantic import BaseModel
 
-from embody.compose import CAMERA, Composed, build
 from embody.components import SIDES
+from embody.compose import CAMERA, Composed, build
 from embody.rewards.base import StepState, weighted_sum
 
 JOINTS = ("hip", "knee", "ankle")
@@ -112,7 +112,7 @@ class Simulation:
         self._check_physics()
         x = float(d.qpos[self._x])
         height = float(d.xpos[self._pelvis, 2]) - self.composed.terrain.height(x)
-        state = StepState(x=x, z=height, xdot=(x - x0) / self.control_dt)
+        state = StepState(x=x, z=height, xdot=(x - x0) / self.control_dt, work=float(work[0].sum()))
         reward, terms = weighted_sum(self.composed.rewards, state)
         control = self.recipe.control
         diagnostics = {

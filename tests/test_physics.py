@@ -101,7 +101,7 @@ def test_random_episodes_stay_believable(name: str) -> None:
                 if n:
                     # Pyramidal cones: a contact's normal force is the sum of its facet forces.
                     adr, dim = d.contact.efc_address[:n], d.contact.dim[:n]
-                    normal = np.array([d.efc_force[a : a + 2 * (k - 1)].sum() for a, k in zip(adr, dim)])
+                    normal = np.array([d.efc_force[a : a + 2 * (k - 1)].sum() for a, k in zip(adr, dim, strict=True)])
                     worst_force = max(worst_force, float(normal.max()))
                     on_pelvis = (d.contact.geom1[:n] == pelvis_geom) | (d.contact.geom2[:n] == pelvis_geom)
                     if on_pelvis.any():

@@ -11,12 +11,14 @@ class StepState:
     """Pelvis state after one control step.
 
     x and xdot are along the world horizontal; xdot is the step's mean velocity (Δx / control dt), and z is the
-    pelvis height above the ground directly below it, so the same threshold works on a slope.
+    pelvis height above the ground directly below it, so the same threshold works on a slope. work is the
+    actuators' Σ|P|·dt over the step [J], for energy-aware terms.
     """
 
     x: float
     z: float
     xdot: float
+    work: float = 0.0
 
 
 class RewardTerm(Protocol):
