@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 from pydantic import Field
 
-from embody.components import SIDES, BuildContext, ComponentConfig, Mounts
+from embody.components import SIDES, ComponentConfig, Mounts
 
 # Geom groups: bodies collide with the ground (contype 1) but never with each other (contype 2 & conaffinity 1).
 BODY_CONTYPE, BODY_CONAFFINITY = 2, 1
