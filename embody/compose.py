@@ -17,6 +17,7 @@ from embody.registry import registry
 from embody.rewards.base import RewardTerm
 
 CAMERA = "tracking"
+RIG = "camera_rig"
 
 
 @dataclass
@@ -30,6 +31,7 @@ class Composed:
     terrain: Any
     mounts: Mounts
     stand_qpos: np.ndarray
+    camera_height: float
     sole_geoms: dict[str, list[int]] = field(default_factory=dict)
 
 
@@ -42,9 +44,9 @@ def _scene(spec: mujoco.MjSpec, physics_dt: float) -> None:
     spec.visual.global_.offheight = 480
     spec.add_texture(
         name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-        width=64, height=64, rgb1=[0.15, 0.15, 0.15], rgb2=[0.85, 0.85, 0.85],
+        width=64, height=64, rgb1=[0.55, 0.55, 0.55], rgb2=[0.78, 0.78, 0.78],
     )
-    # A 0.5 m checker gives the camera a visible ground texture, so forward motion shows in the pixels.
+    # A 0.5 m checker lets forward motion show in the pixels; its two light grays keep the darker robot visible.
     spec.add_material(name="grid", textures=["", "grid"], texrepeat=[2, 2], texuniform=True)
     # No shadows: at 64x64 they add little and cost most of the frame time on a software renderer.
     spec.worldbody.add_light(
@@ -53,8 +55,11 @@ def _scene(spec: mujoco.MjSpec, physics_dt: float) -> None:
     )
 
 
-def _camera(spec: mujoco.MjSpec, cfg: CameraConfig) -> None:
-    """A camera on the pitch-locked pelvis with a world-fixed orientation: it follows the robot."""
+def _camera(spec: mujoco.MjSpec, cfg: CameraConfig, height: float) -> None:
+    """A camera on a mocap rig that the simulation keeps above the pelvis's x at standing height.
+
+    Following x only (not the pelvis's z) keeps a fall visible as a fall, rather than as the ground rising.
+    """
     az, el = math.radians(cfg.azimuth), math.radians(cfg.elevation)
     target = np.array([0.0, 0.0, cfg.lookat_height])
     offset = cfg.distance * np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
@@ -62,10 +67,8 @@ def _camera(spec: mujoco.MjSpec, cfg: CameraConfig) -> None:
     right = np.cross(forward, [0, 0, 1])
     right /= np.linalg.norm(right)
     up = np.cross(right, forward)
-    spec.body("pelvis").add_camera(
-        name=CAMERA, pos=(target + offset).tolist(), mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACK,
-        fovy=cfg.fovy, quat=_quat_from_axes(right, up, -forward),
-    )
+    rig = spec.worldbody.add_body(name=RIG, mocap=True, pos=[0, 0, height])
+    rig.add_camera(name=CAMERA, pos=(target + offset).tolist(), fovy=cfg.fovy, quat=_quat_from_axes(right, up, -forward))
 
 
 def _quat_from_axes(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> list[float]:
@@ -124,8 +127,8 @@ def build(recipe: BaseModel) -> Composed:
     spec = mujoco.MjSpec()
     spec.modelname = recipe.name
     _scene(spec, recipe.control.physics_dt)
-    _, terrain, mounts, actuators, rewards = _build_components(recipe, spec)
-    _camera(spec, recipe.camera)
+    body, terrain, mounts, actuators, rewards = _build_components(recipe, spec)
+    _camera(spec, recipe.camera, body.standing_height())
     model = spec.compile()
     sole = {side: [model.geom(n).id for n in mounts.get(side, "sole").split()] for side in SIDES}
     stand = _stand(model, terrain, sole["r"] + sole["l"])
@@ -144,4 +147,5 @@ def build(recipe: BaseModel) -> Composed:
         ActuatorLevels(name, tuple(cfg.levels), tuple(model.actuator(n).id for n in names))
         for name, cfg, _, names in actuators
     ]
-    return Composed(spec, model, ActionTable(levels, model.nu), rewards, terrain, mounts, stand, sole)
+    actions = ActionTable(levels, model.nu)
+    return Composed(spec, model, actions, rewards, terrain, mounts, stand, body.standing_height(), sole)

@@ -13,7 +13,7 @@ import numpy as np
 from pydantic import BaseModel
 
 from embody.components import SIDES
-from embody.compose import CAMERA, Composed, build
+from embody.compose import CAMERA, RIG, Composed, build
 from embody.rewards.base import StepState, weighted_sum
 
 JOINTS = ("hip", "knee", "ankle")
@@ -58,6 +58,7 @@ class Simulation:
         self._vx = m.jnt_dofadr[m.joint("pelvis_x").id]
         self._pelvis = m.body("pelvis").id
         self._ground = m.geom("ground").id
+        self._rig = m.body_mocapid[m.body(RIG).id]
         self._sole = {s: set(ids) for s, ids in self.composed.sole_geoms.items()}
         self._renderer = None
         obs = recipe.observation
@@ -92,6 +93,7 @@ class Simulation:
             d.qpos[self._angles] += self.rng.uniform(-noise, noise, size=self._angles.size)
         mujoco.mj_forward(m, d)
         self.t = 0
+        self._follow()
         return self._observe()
 
     def step(self, action: int) -> Step:
@@ -110,6 +112,7 @@ class Simulation:
         work *= m.opt.timestep
         self.t += 1
         self._check_physics()
+        self._follow()
         x = float(d.qpos[self._x])
         height = float(d.xpos[self._pelvis, 2]) - self.composed.terrain.height(x)
         state = StepState(x=x, z=height, xdot=(x - x0) / self.control_dt, work=float(work[0].sum()))
@@ -128,6 +131,12 @@ class Simulation:
             terminated=bool(control.terminate_on_fall and height < control.fall_height),
             truncated=self.t >= self.episode_steps,
         )
+
+    def _follow(self) -> None:
+        """Move the camera rig above the pelvis's x, at standing height over the ground there."""
+        x = float(self.data.qpos[self._x])
+        self.data.mocap_pos[self._rig] = (x, 0.0, self.composed.terrain.height(x) + self.composed.camera_height)
+        mujoco.mj_kinematics(self.model, self.data)  # place the camera before rendering
 
     def _check_physics(self) -> None:
         d = self.data

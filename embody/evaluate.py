@@ -1,0 +1,93 @@
+"""Evaluate a trained run: its final policy, trained on level ground, on each slope (the paper's Fig. 8).
+
+Writes RUN_DIR/eval/: slope{angle:+g}/ep{n:03d}.npz trajectories, summary.csv (slope, episode, distance,
+energy_kj, positive_work_kj, return), frames for the snapshot strip, the world model's open-loop predictions,
+and with `video` an mp4 per slope.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from embody.analysis.summary import episode_summary
+from embody.env import make_env
+from embody.episode import run_episode
+from embody.recipe import load
+from embody.registry import registry
+
+SNAPSHOT_EVERY = 5  # control steps between stored snapshot frames (0.25 s)
+FRAME_SIZE = (128, 160)  # multiples of 16, as video codecs want
+
+
+def load_agent(run_dir: Path, env: Any, device: str = "cpu") -> Any:
+    """The run's agent with the weights of its latest checkpoint."""
+    recipe = load(run_dir / "recipe.resolved.yaml")
+    agent = registry().get("agent", recipe.agent.type).factory(
+        recipe.agent, env.observation_spec, env.action_spec, device
+    )
+    root = run_dir / "checkpoints"
+    latest = root / (root / "latest").read_text().strip()
+    agent.load_state_dict(torch.load(latest / "state.pt", weights_only=False)["agent"])
+    return agent
+
+
+def _slope_dir(angle: float) -> str:
+    return f"slope{angle:+g}"
+
+
+def evaluate(
+    run_dir: str | Path, slopes: list[float], episodes: int = 1, video: bool = False, device: str = "cpu",
+    seed: int = 0,
+) -> Path:
+    """Run the final policy greedily on each slope; return the eval directory."""
+    from embody.analysis.media import write_video
+
+    run_dir = Path(run_dir)
+    out = run_dir / "eval"
+    out.mkdir(exist_ok=True)
+    rows = []
+    agent = None
+    for angle in slopes:
+        env = make_env(run_dir / "recipe.resolved.yaml", [f"terrain.angle={angle}"], seed=seed)
+        agent = agent or load_agent(run_dir, env, device)
+        obs_key = "pixels" if "pixels" in env.observation_spec.keys() else "observation"
+        folder = out / _slope_dir(angle)
+        folder.mkdir(exist_ok=True)
+        for n in range(episodes):
+            frames: list[np.ndarray] = []
+            record = (video or angle == 0) and n == 0
+
+            def grab() -> None:
+                if record and (video or env.sim.t % SNAPSHOT_EVERY == 0):
+                    frames.append(env.sim.render(FRAME_SIZE[1], FRAME_SIZE[0]))
+
+            ep = run_episode(env, agent, obs_key, explore=False, on_step=grab)
+            arrays = ep.arrays(env.control_dt)
+            np.savez_compressed(folder / f"ep{n:03d}.npz", **arrays)
+            rows.append({"slope": angle, "episode": n, **episode_summary(arrays)})
+            if record and angle == 0:
+                step = SNAPSHOT_EVERY if video else 1  # with video every frame was kept
+                np.savez_compressed(out / "frames_slope+0.npz", frames=np.stack(frames[::step]), dt=env.control_dt * SNAPSHOT_EVERY)
+                if obs_key == "pixels" and hasattr(agent, "world_model"):
+                    _openloop(agent, ep, out)
+            if video and n == 0:
+                write_video(np.stack(frames), out / f"{_slope_dir(angle)}.mp4", fps=round(1 / env.control_dt), scale=1)
+        env.close()
+    with open(out / "summary.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return out
+
+
+def _openloop(agent: Any, ep: Any, out: Path, context: int = 5, length: int = 50) -> None:
+    from embody.agents.dreamerv2.openloop import openloop
+
+    obs, prev_action, *_ = ep.replay_rows()
+    real, imagined = openloop(agent.world_model, obs[:length], prev_action[:length], agent.num_actions, context)
+    np.savez_compressed(out / "openloop.npz", real=real[:, 0].numpy(), imagined=imagined[:, 0].numpy(), context=context)
