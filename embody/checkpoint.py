@@ -57,7 +57,7 @@ def save_checkpoint(root: Path, agent: Any, replay: Any, counters: dict[str, Any
 def load_checkpoint(root: Path, agent: Any, replay: Any) -> dict[str, Any]:
     """Restore the checkpoint ``root/latest`` points at into ``agent`` and ``replay``; return its counters."""
     path = root / (root / "latest").read_text().strip()
-    state = torch.load(path / "state.pt", weights_only=False)
+    state = torch.load(path / "state.pt", weights_only=False, map_location="cpu")  # resumable on another device
     agent.load_state_dict(state["agent"])
     replay.loads(path / "replay")
     _set_rng_state(state["rng"])

@@ -43,14 +43,22 @@ def _scene(spec: mujoco.MjSpec, physics_dt: float) -> None:
     spec.visual.global_.offwidth = 640
     spec.visual.global_.offheight = 480
     spec.add_texture(
-        name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-        width=64, height=64, rgb1=[0.55, 0.55, 0.55], rgb2=[0.78, 0.78, 0.78],
+        name="grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        width=64,
+        height=64,
+        rgb1=[0.55, 0.55, 0.55],
+        rgb2=[0.78, 0.78, 0.78],
     )
     # A 0.5 m checker lets forward motion show in the pixels; its two light grays keep the darker robot visible.
     spec.add_material(name="grid", textures=["", "grid"], texrepeat=[2, 2], texuniform=True)
     # No shadows: at 64x64 they add little and cost most of the frame time on a software renderer.
     spec.worldbody.add_light(
-        pos=[0, 0, 4], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, diffuse=[0.8, 0.8, 0.8],
+        pos=[0, 0, 4],
+        dir=[0, 0, -1],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        diffuse=[0.8, 0.8, 0.8],
         castshadow=False,
     )
 
@@ -68,7 +76,9 @@ def _camera(spec: mujoco.MjSpec, cfg: CameraConfig, height: float) -> None:
     right /= np.linalg.norm(right)
     up = np.cross(right, forward)
     rig = spec.worldbody.add_body(name=RIG, mocap=True, pos=[0, 0, height])
-    rig.add_camera(name=CAMERA, pos=(target + offset).tolist(), fovy=cfg.fovy, quat=_quat_from_axes(right, up, -forward))
+    rig.add_camera(
+        name=CAMERA, pos=(target + offset).tolist(), fovy=cfg.fovy, quat=_quat_from_axes(right, up, -forward)
+    )
 
 
 def _quat_from_axes(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> list[float]:
@@ -94,8 +104,9 @@ def _build_components(recipe: BaseModel, spec: mujoco.MjSpec) -> tuple[Any, Any,
     return body, terrain, mounts, actuators, rewards
 
 
-def _sole_clearance(model: mujoco.MjModel, data: mujoco.MjData, geoms: list[int], normal: np.ndarray,
-                    terrain: Any) -> float:
+def _sole_clearance(
+    model: mujoco.MjModel, data: mujoco.MjData, geoms: list[int], normal: np.ndarray, terrain: Any
+) -> float:
     """Smallest distance from the sole capsules to the ground plane (negative: penetration)."""
     lowest = math.inf
     for g in geoms:

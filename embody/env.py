@@ -24,7 +24,9 @@ DIAGNOSTICS = {"joint_angles": 6, "foot_joint": 2, "pelvis": 3}
 class EmbodyEnv(EnvBase):
     """A recipe as a TorchRL environment; episodes end by truncation after `control.episode_steps`."""
 
-    def __init__(self, recipe: BaseModel, device: str | torch.device = "cpu", seed: int | None = None) -> None:
+    def __init__(
+        self, recipe: BaseModel, device: str | torch.device = "cpu", seed: int | None = None
+    ) -> None:
         super().__init__(device=device, batch_size=torch.Size([]))
         self.sim = Simulation(recipe)
         self.control_dt = self.sim.control_dt
@@ -66,8 +68,12 @@ class EmbodyEnv(EnvBase):
         action = int(tensordict["action"].argmax())
         step = self.sim.step(action)
         out = self._pack(
-            step.observation, step.diagnostics, step.terms,
-            done=step.terminated or step.truncated, terminated=step.terminated, truncated=step.truncated,
+            step.observation,
+            step.diagnostics,
+            step.terms,
+            done=step.terminated or step.truncated,
+            terminated=step.terminated,
+            truncated=step.truncated,
         )
         out["reward"] = torch.tensor([step.reward], dtype=torch.float32)
         return out
@@ -91,7 +97,9 @@ class EmbodyEnv(EnvBase):
 
 
 def make_env(
-    recipe: BaseModel | str | Path, overrides: list[str] | None = None, device: str | torch.device = "cpu",
+    recipe: BaseModel | str | Path,
+    overrides: list[str] | None = None,
+    device: str | torch.device = "cpu",
     seed: int | None = None,
 ) -> EmbodyEnv:
     """The TorchRL environment of a recipe, given loaded or as a path (picklable, for ParallelEnv workers)."""

@@ -27,8 +27,10 @@ FRAME_SIZE = (128, 160)  # multiples of 16, as video codecs want
 def load_agent(run_dir: Path, env: Any, device: str = "cpu") -> Any:
     """The run's agent with the weights of its latest checkpoint."""
     recipe = load(run_dir / "recipe.resolved.yaml")
-    agent = registry().get("agent", recipe.agent.type).factory(
-        recipe.agent, env.observation_spec, env.action_spec, device
+    agent = (
+        registry()
+        .get("agent", recipe.agent.type)
+        .factory(recipe.agent, env.observation_spec, env.action_spec, device)
     )
     root = run_dir / "checkpoints"
     latest = root / (root / "latest").read_text().strip()
@@ -40,8 +42,23 @@ def _slope_dir(angle: float) -> str:
     return f"slope{angle:+g}"
 
 
+def _episode(env: Any, agent: Any, obs_key: str, every: int | None) -> tuple[Any, list[np.ndarray]]:
+    """One greedy episode; with `every`, an RGB frame each `every` control steps."""
+    frames: list[np.ndarray] = []
+
+    def grab() -> None:
+        if every and env.sim.t % every == 0:
+            frames.append(env.sim.render(FRAME_SIZE[1], FRAME_SIZE[0]))
+
+    return run_episode(env, agent, obs_key, explore=False, on_step=grab), frames
+
+
 def evaluate(
-    run_dir: str | Path, slopes: list[float], episodes: int = 1, video: bool = False, device: str = "cpu",
+    run_dir: str | Path,
+    slopes: list[float],
+    episodes: int = 1,
+    video: bool = False,
+    device: str = "cpu",
     seed: int = 0,
 ) -> Path:
     """Run the final policy greedily on each slope; return the eval directory."""
@@ -59,24 +76,22 @@ def evaluate(
         folder = out / _slope_dir(angle)
         folder.mkdir(exist_ok=True)
         for n in range(episodes):
-            frames: list[np.ndarray] = []
-            record = (video or angle == 0) and n == 0
-
-            def grab() -> None:
-                if record and (video or env.sim.t % SNAPSHOT_EVERY == 0):
-                    frames.append(env.sim.render(FRAME_SIZE[1], FRAME_SIZE[0]))
-
-            ep = run_episode(env, agent, obs_key, explore=False, on_step=grab)
+            every = (1 if video else SNAPSHOT_EVERY if angle == 0 else None) if n == 0 else None
+            ep, frames = _episode(env, agent, obs_key, every)
             arrays = ep.arrays(env.control_dt)
             np.savez_compressed(folder / f"ep{n:03d}.npz", **arrays)
             rows.append({"slope": angle, "episode": n, **episode_summary(arrays)})
-            if record and angle == 0:
-                step = SNAPSHOT_EVERY if video else 1  # with video every frame was kept
-                np.savez_compressed(out / "frames_slope+0.npz", frames=np.stack(frames[::step]), dt=env.control_dt * SNAPSHOT_EVERY)
+            if video and n == 0:
+                write_video(
+                    np.stack(frames), out / f"{_slope_dir(angle)}.mp4", fps=round(1 / env.control_dt), scale=1
+                )
+            if angle == 0 and n == 0:
+                snapshots = np.stack(frames[:: SNAPSHOT_EVERY // every])
+                np.savez_compressed(
+                    out / "frames_slope+0.npz", frames=snapshots, dt=env.control_dt * SNAPSHOT_EVERY
+                )
                 if obs_key == "pixels" and hasattr(agent, "world_model"):
                     _openloop(agent, ep, out)
-            if video and n == 0:
-                write_video(np.stack(frames), out / f"{_slope_dir(angle)}.mp4", fps=round(1 / env.control_dt), scale=1)
         env.close()
     with open(out / "summary.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -89,5 +104,9 @@ def _openloop(agent: Any, ep: Any, out: Path, context: int = 5, length: int = 50
     from embody.agents.dreamerv2.openloop import openloop
 
     obs, prev_action, *_ = ep.replay_rows()
-    real, imagined = openloop(agent.world_model, obs[:length], prev_action[:length], agent.num_actions, context)
-    np.savez_compressed(out / "openloop.npz", real=real[:, 0].numpy(), imagined=imagined[:, 0].numpy(), context=context)
+    real, imagined = openloop(
+        agent.world_model, obs[:length], prev_action[:length], agent.num_actions, context
+    )
+    np.savez_compressed(
+        out / "openloop.npz", real=real[:, 0].numpy(), imagined=imagined[:, 0].numpy(), context=context
+    )

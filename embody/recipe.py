@@ -42,7 +42,9 @@ class ControlConfig(Strict):
     dt: float = Field(0.05, gt=0, description="control step [s]; one action is held this long")
     physics_dt: float = Field(0.001, gt=0, description="physics step [s]")
     episode_steps: int = Field(500, gt=0)
-    terminate_on_fall: bool = Field(False, description="end the episode when the pelvis falls below fall_height")
+    terminate_on_fall: bool = Field(
+        False, description="end the episode when the pelvis falls below fall_height"
+    )
     fall_height: float = Field(0.4, description="[m] above the ground, used only with terminate_on_fall")
     reset_noise: float = Field(0.01, ge=0, description="uniform noise on the joint angles at reset [rad]")
 

@@ -18,7 +18,11 @@ from embody.rewards.base import StepState, weighted_sum
 
 JOINTS = ("hip", "knee", "ankle")
 LUMA = np.array([0.299, 0.587, 0.114], dtype=np.float32)  # ITU-R BT.601
-BADNESS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL)
+BADNESS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+)
 
 
 class PhysicsError(RuntimeError):
@@ -127,7 +131,10 @@ class Simulation:
             "contacts": self._contacts(),
         }
         return Step(
-            observation=self._observe(), reward=reward, terms=terms, diagnostics=diagnostics,
+            observation=self._observe(),
+            reward=reward,
+            terms=terms,
+            diagnostics=diagnostics,
             terminated=bool(control.terminate_on_fall and height < control.fall_height),
             truncated=self.t >= self.episode_steps,
         )
@@ -135,7 +142,11 @@ class Simulation:
     def _follow(self) -> None:
         """Move the camera rig above the pelvis's x, at standing height over the ground there."""
         x = float(self.data.qpos[self._x])
-        self.data.mocap_pos[self._rig] = (x, 0.0, self.composed.terrain.height(x) + self.composed.camera_height)
+        self.data.mocap_pos[self._rig] = (
+            x,
+            0.0,
+            self.composed.terrain.height(x) + self.composed.camera_height,
+        )
         mujoco.mj_kinematics(self.model, self.data)  # place the camera before rendering
 
     def _check_physics(self) -> None:

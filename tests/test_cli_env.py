@@ -22,9 +22,20 @@ def test_compose_writes_loadable_mjcf(tmp_path: Path, capsys: pytest.CaptureFixt
     assert model.tendon_lengthspring[:, 1].min() > 0  # the wires' rest lengths survive the export
 
 
-def test_rollout_prints_return_and_distance_and_writes_video(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_rollout_prints_return_and_distance_and_writes_video(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     video = tmp_path / "out.mp4"
-    args = ["rollout", str(PRESETS / "torque_walk.yaml"), "--episodes", "2", "--steps", "30", "--video", str(video)]
+    args = [
+        "rollout",
+        str(PRESETS / "torque_walk.yaml"),
+        "--episodes",
+        "2",
+        "--steps",
+        "30",
+        "--video",
+        str(video),
+    ]
     assert main(args) == 0
     out = capsys.readouterr().out
     lines = [line for line in out.splitlines() if line.startswith("episode")]

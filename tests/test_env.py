@@ -43,7 +43,9 @@ def test_episode_is_500_steps_ending_by_truncation() -> None:
 
 
 def test_fall_termination_is_an_option() -> None:
-    sim = Simulation(preset("passive_walk", STATE, "control.terminate_on_fall=true", "control.fall_height=0.79"))
+    sim = Simulation(
+        preset("passive_walk", STATE, "control.terminate_on_fall=true", "control.fall_height=0.79")
+    )
     sim.reset()
     steps = [sim.step(0) for _ in range(40)]
     assert any(s.terminated for s in steps)
@@ -65,7 +67,9 @@ def test_constant_torque_at_known_speed_integrates_to_the_work(omega: float) -> 
     hip = m.actuator("hip_r").id
     expected = 753 * abs(omega) * sim.control_dt
     assert step.diagnostics["work_abs"][hip] == pytest.approx(expected, rel=0.01)
-    assert step.diagnostics["work_pos"][hip] == pytest.approx(expected if omega > 0 else 0.0, rel=0.01, abs=1e-9)
+    assert step.diagnostics["work_pos"][hip] == pytest.approx(
+        expected if omega > 0 else 0.0, rel=0.01, abs=1e-9
+    )
 
 
 def test_same_seed_same_actions_bitwise_identical() -> None:

@@ -51,8 +51,10 @@ def test_layout(name: str) -> None:
     assert sorted(tuple(m.jnt_axis[j]) for j in pelvis_joints) == [(0, 0, 1), (1, 0, 0)]
     # The legs never collide with each other, but every leg and pelvis geom collides with the ground.
     ground = m.geom("ground").id
+
     def collide(a: int, b: int) -> bool:
         return bool(m.geom_contype[a] & m.geom_conaffinity[b] or m.geom_contype[b] & m.geom_conaffinity[a])
+
     body_geoms = [g for g in range(m.ngeom) if m.geom_contype[g] or m.geom_conaffinity[g]]
     body_geoms.remove(ground)
     assert all(collide(g, ground) for g in body_geoms)

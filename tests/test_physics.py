@@ -96,18 +96,26 @@ def test_random_episodes_stay_believable(name: str) -> None:
                 mujoco.mj_step(m, d)
                 if piston_q.size:
                     q = d.qpos[piston_q]
-                    worst_travel = max(worst_travel, float(np.max(piston_range[:, 0] - q)), float(np.max(q - piston_range[:, 1])))
+                    worst_travel = max(
+                        worst_travel,
+                        float(np.max(piston_range[:, 0] - q)),
+                        float(np.max(q - piston_range[:, 1])),
+                    )
                 n = d.ncon
                 if n:
                     # Pyramidal cones: a contact's normal force is the sum of its facet forces.
                     adr, dim = d.contact.efc_address[:n], d.contact.dim[:n]
-                    normal = np.array([d.efc_force[a : a + 2 * (k - 1)].sum() for a, k in zip(adr, dim, strict=True)])
+                    normal = np.array(
+                        [d.efc_force[a : a + 2 * (k - 1)].sum() for a, k in zip(adr, dim, strict=True)]
+                    )
                     worst_force = max(worst_force, float(normal.max()))
                     on_pelvis = (d.contact.geom1[:n] == pelvis_geom) | (d.contact.geom2[:n] == pelvis_geom)
                     if on_pelvis.any():
                         worst_pelvis = min(worst_pelvis, float(d.contact.dist[:n][on_pelvis].min()))
             assert np.isfinite(d.qpos).all()
-        assert all(w.number == 0 for w in d.warning), [mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number]
+        assert all(w.number == 0 for w in d.warning), [
+            mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number
+        ]
         assert abs(d.qpos[pelvis_x]) < 50  # nothing was launched
     assert worst_travel < 0.005, f"a piston left its travel by {worst_travel * 1000:.1f} mm"
     assert worst_pelvis > -0.005, f"the pelvis sank {-worst_pelvis * 1000:.1f} mm into the ground"

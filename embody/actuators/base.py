@@ -45,7 +45,11 @@ class JointMotor:
             if c.limit_solref is not None:
                 jnt.solref_limit = list(c.limit_solref)
             ctx.spec.add_actuator(
-                name=names[-1], target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=[1, 0, 0, 0, 0, 0],
-                ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE, ctrlrange=[min(c.levels), max(c.levels)],
+                name=names[-1],
+                target=joint,
+                trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                gear=[1, 0, 0, 0, 0, 0],
+                ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                ctrlrange=[min(c.levels), max(c.levels)],
             )
         return names

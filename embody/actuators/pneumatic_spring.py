@@ -33,9 +33,13 @@ class PneumaticSpringConfig(ActuatorConfig):
     slack: float = Field(0.0, description="wire length beyond the standing-pose length before it pulls [m]")
     travel: float = Field(0.08, gt=0, description="piston stroke [m]")
     piston_mass: float = Field(0.013, gt=0, description="piston and rod mass [kg]")
-    piston_armature: float = Field(0.5, ge=0, description="reflected inertia of the cylinder's air and rod [kg]")
+    piston_armature: float = Field(
+        0.5, ge=0, description="reflected inertia of the cylinder's air and rod [kg]"
+    )
     piston_damping: float = Field(100.0, ge=0, description="cylinder viscous friction [N·s/m]")
-    limit_solref: tuple[float, float] = Field((0.002, 1.0), description="end-stop stiffness (time constant, damping ratio)")
+    limit_solref: tuple[float, float] = Field(
+        (0.002, 1.0), description="end-stop stiffness (time constant, damping ratio)"
+    )
     levels: list[float] = Field([400.0, 0.0, -400.0], min_length=1)
 
 
@@ -62,18 +66,30 @@ class PneumaticSpring:
             piston.inertia = [1e-6, 1e-6, 1e-6]
             piston.ipos = [0, 0, 0]
             slide = piston.add_joint(
-                name=f"{self.name}_piston_{side}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, -1],
-                limited=mujoco.mjtLimited.mjLIMITED_TRUE, range=[-c.travel, 0.0], armature=c.piston_armature,
-                damping=[c.piston_damping, 0, 0], solref_limit=list(c.limit_solref),
+                name=f"{self.name}_piston_{side}",
+                type=mujoco.mjtJoint.mjJNT_SLIDE,
+                axis=[0, 0, -1],
+                limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                range=[-c.travel, 0.0],
+                armature=c.piston_armature,
+                damping=[c.piston_damping, 0, 0],
+                solref_limit=list(c.limit_solref),
             )
             piston.add_geom(
-                type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.01, 0.02, 0], pos=[0, 0, 0.02], contype=0,
-                conaffinity=0, rgba=[0.7, 0.7, 0.7, 1],
+                type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                size=[0.01, 0.02, 0],
+                pos=[0, 0, 0.02],
+                contype=0,
+                conaffinity=0,
+                rgba=[0.7, 0.7, 0.7, 1],
             )
             anchor = piston.add_site(name=f"{self.name}_anchor_{side}", size=[0.006, 0, 0])
             wire = ctx.spec.add_tendon(
-                name=f"{self.name}_wire_{side}", stiffness=[c.stiffness, 0, 0], damping=[c.damping, 0, 0],
-                width=0.003, rgba=[0.95, 0.8, 0.2, 1],
+                name=f"{self.name}_wire_{side}",
+                stiffness=[c.stiffness, 0, 0],
+                damping=[c.damping, 0, 0],
+                width=0.003,
+                rgba=[0.95, 0.8, 0.2, 1],
             )
             wire.wrap_site(anchor.name)
             for point in c.route:
@@ -85,8 +101,12 @@ class PneumaticSpring:
             wire.wrap_site(ctx.mounts.get(side, c.insertion))
             names.append(f"{self.name}_{side}")
             ctx.spec.add_actuator(
-                name=names[-1], target=slide.name, trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=[1, 0, 0, 0, 0, 0],
-                ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE, ctrlrange=[min(c.levels), max(c.levels)],
+                name=names[-1],
+                target=slide.name,
+                trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                gear=[1, 0, 0, 0, 0, 0],
+                ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                ctrlrange=[min(c.levels), max(c.levels)],
             )
         return names
 

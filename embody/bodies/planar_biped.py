@@ -40,7 +40,9 @@ class PlanarBipedConfig(ComponentConfig):
     hip_width: float = Field(0.16, gt=0, description="lateral distance between the hips [m]")
     heel: float = Field(0.03, ge=0, description="heel lever behind the ankle axis, GAS insertion [m]")
     radius: float = Field(0.018, gt=0, description="capsule radius of the leg links [m]")
-    limit_solref: tuple[float, float] = Field((0.005, 1.0), description="joint-limit stiffness (time constant, damping ratio)")
+    limit_solref: tuple[float, float] = Field(
+        (0.005, 1.0), description="joint-limit stiffness (time constant, damping ratio)"
+    )
     joint_range_deg: dict[str, tuple[float, float]] = {
         "hip": (-60.0, 100.0),
         "knee": (0.0, 140.0),
@@ -79,8 +81,13 @@ class PlanarBiped:
         for axis, name in (([1, 0, 0], "pelvis_x"), ([0, 0, 1], "pelvis_z")):
             pelvis.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
         pelvis.add_geom(
-            name="pelvis", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.06, c.hip_width / 2 + 0.03, 0.04],
-            pos=[0, 0, 0.05], contype=BODY_CONTYPE, conaffinity=BODY_CONAFFINITY, rgba=[0.35, 0.35, 0.4, 1],
+            name="pelvis",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[0.06, c.hip_width / 2 + 0.03, 0.04],
+            pos=[0, 0, 0.05],
+            contype=BODY_CONTYPE,
+            conaffinity=BODY_CONAFFINITY,
+            rgba=[0.35, 0.35, 0.4, 1],
         )
         mounts = Mounts()
         for side in SIDES:
@@ -90,14 +97,26 @@ class PlanarBiped:
     def _joint(self, body: mujoco.MjsBody, name: str, kind: str, axis: list[float]) -> None:
         lo, hi = np.deg2rad(self.config.joint_range_deg[kind])
         body.add_joint(
-            name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis, limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-            range=[lo, hi], solref_limit=list(self.config.limit_solref),
+            name=name,
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=axis,
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            range=[lo, hi],
+            solref_limit=list(self.config.limit_solref),
         )
 
-    def _capsule(self, body: mujoco.MjsBody, name: str, a: list[float], b: list[float], rgba: list[float]) -> None:
+    def _capsule(
+        self, body: mujoco.MjsBody, name: str, a: list[float], b: list[float], rgba: list[float]
+    ) -> None:
         body.add_geom(
-            name=name, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=a + b, size=[self.config.radius, 0, 0],
-            contype=BODY_CONTYPE, conaffinity=BODY_CONAFFINITY, rgba=rgba, friction=[1.0, 0.005, 0.0001],
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+            fromto=a + b,
+            size=[self.config.radius, 0, 0],
+            contype=BODY_CONTYPE,
+            conaffinity=BODY_CONAFFINITY,
+            rgba=rgba,
+            friction=[1.0, 0.005, 0.0001],
         )
 
     def _leg(self, spec: mujoco.MjSpec, pelvis: mujoco.MjsBody, side: str) -> dict[str, str]:
@@ -144,8 +163,15 @@ class PlanarBiped:
         for mount, (body, pos, radius) in wraps.items():
             name = f"{mount.replace('.', '_')}_{side}"
             body.add_geom(
-                name=name, type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=pos, quat=[0.7071068, 0.7071068, 0, 0],
-                size=[radius, 0.01, 0], contype=0, conaffinity=0, group=3, rgba=[0.9, 0.9, 0.2, 0.3],
+                name=name,
+                type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                pos=pos,
+                quat=[0.7071068, 0.7071068, 0, 0],
+                size=[radius, 0.01, 0],
+                contype=0,
+                conaffinity=0,
+                group=3,
+                rgba=[0.9, 0.9, 0.2, 0.3],
             )
             mounts[mount] = name
         for kind in ("hip", "knee", "ankle", "foot"):

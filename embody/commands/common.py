@@ -11,7 +11,11 @@ def add_recipe_arguments(parser: argparse.ArgumentParser) -> None:
     """RECIPE and repeated --set KEY=VALUE overrides."""
     parser.add_argument("recipe", metavar="RECIPE", help="recipe YAML file, e.g. presets/passive_walk.yaml")
     parser.add_argument(
-        "--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
         help="override a recipe field, e.g. --set rewards.forward_velocity.target=2.5 (repeatable)",
     )
 

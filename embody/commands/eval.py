@@ -26,8 +26,13 @@ def run(args: argparse.Namespace) -> int:
     """Check the run dir, then evaluate."""
     from embody.evaluate import evaluate
 
-    if not (args.run_dir / "recipe.resolved.yaml").is_file() or not (args.run_dir / "checkpoints" / "latest").is_file():
-        raise UserError(f"{args.run_dir}: not a run directory with a checkpoint (expected recipe.resolved.yaml and checkpoints/)")
+    if (
+        not (args.run_dir / "recipe.resolved.yaml").is_file()
+        or not (args.run_dir / "checkpoints" / "latest").is_file()
+    ):
+        raise UserError(
+            f"{args.run_dir}: not a run directory with a checkpoint (expected recipe.resolved.yaml and checkpoints/)"
+        )
     if args.episodes < 1:
         raise UserError(f"--episodes must be at least 1, got {args.episodes}")
     out = evaluate(args.run_dir, args.slopes, args.episodes, args.video, args.device, args.seed)

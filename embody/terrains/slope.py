@@ -40,11 +40,18 @@ class Slope:
 
     def build(self, spec: mujoco.MjSpec) -> None:
         """Add the ground plane to the worldbody."""
-        half = -math.radians(self.config.angle) / 2  # rotating the normal by -angle about y gives z = tan(angle)·x
+        half = (
+            -math.radians(self.config.angle) / 2
+        )  # rotating the normal by -angle about y gives z = tan(angle)·x
         spec.worldbody.add_geom(
-            name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
-            quat=[math.cos(half), 0, math.sin(half), 0], friction=[self.config.friction, 0.005, 0.0001],
-            contype=1, conaffinity=1, material="grid",
+            name="ground",
+            type=mujoco.mjtGeom.mjGEOM_PLANE,
+            size=[0, 0, 0.05],
+            quat=[math.cos(half), 0, math.sin(half), 0],
+            friction=[self.config.friction, 0.005, 0.0001],
+            contype=1,
+            conaffinity=1,
+            material="grid",
         )
 
 

@@ -60,7 +60,7 @@ class DreamerV2Agent:
 
     @torch.no_grad()
     def act(self, obs: Tensor, explore: bool = True) -> Tensor:
-        """One env step: fold ``obs`` into the posterior and return a one-hot action (A,)."""
+        """One env step: fold ``obs`` into the posterior and return a one-hot action (A,) on the CPU."""
         if self._state is None:
             self.reset()
         assert self._state is not None and self._prev_action is not None
@@ -71,7 +71,7 @@ class DreamerV2Agent:
         self._state = State(state.h.float(), state.z.float())
         action = self.behavior.policy(self._state.feat(), explore)
         self._prev_action = action
-        return action[0]
+        return action[0].cpu()  # the env lives on the CPU whatever the learner's device
 
     def policy(self, td: TensorDict, explore: bool = True) -> TensorDict:
         """TorchRL-style policy: reads the observation from ``td`` and writes a one-hot ``action``."""
