@@ -56,12 +56,13 @@ def main() -> int:
     p.add_argument("--steps", type=int, default=20_000)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="runs/cartpole")
+    p.add_argument("--train-every", type=int, default=AGENT["train_every"], help="env steps per update")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--threads", type=int, default=1, help="torch threads (1 is fastest for tiny nets on 2 cores)")
     args = p.parse_args()
     t0 = time.time()
     torch.set_num_threads(args.threads)
-    rows, final = run(args.steps, args.seed, args.out, progress=not args.no_progress)
+    rows, final = run(args.steps, args.seed, args.out, progress=not args.no_progress, train_every=args.train_every)
     print(f"{'env_step':>9} {'mean return (episodes ending in this 1k steps)':>48}")
     for k in range(0, args.steps, 1000):
         rets = [r for s, r in rows if k < s <= k + 1000]
