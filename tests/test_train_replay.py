@@ -55,3 +55,15 @@ def test_pixels_are_stored_as_uint8_one_frame_per_step() -> None:
     assert torch.equal(stored["pixels"], frames)
     per_step = sum(v.element_size() * v[0].numel() for v in stored.values(include_nested=True, leaves_only=True))
     assert per_step < 4200  # 4096 pixel bytes plus a few for action, reward and flags
+
+
+def test_memmap_storage_round_trips(tmp_path: Path) -> None:
+    replay = Replay(64, "observation", 2, slice_len=4, memmap_dir=tmp_path / "scratch")
+    total = _fill(replay, 5, 9)
+    replay.dumps(tmp_path / "ckpt")
+    other = Replay(64, "observation", 2, slice_len=4, memmap_dir=tmp_path / "scratch2")
+    other.loads(tmp_path / "ckpt")
+    assert other.count == total == len(other)
+    assert torch.equal(other.buffer.storage[:]["observation"], replay.buffer.storage[:]["observation"])
+    steps = other.sample(4)["observation"][..., 0]
+    assert torch.equal(steps[:, 1:] - steps[:, :-1], torch.ones(4, 3))
