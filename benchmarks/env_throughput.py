@@ -16,7 +16,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from embody.compose import CAMERA  # noqa: E402
+from embody.compose import CAMERA, RIG  # noqa: E402
 from embody.env import make_env  # noqa: E402
 
 
@@ -27,11 +27,14 @@ def bare_loop(env, actions: np.ndarray) -> float:
     mujoco.mj_resetDataKeyframe(m, d, 0)
     renderer = mujoco.Renderer(m, *sim.observation_shape()[1:])
     ctrl = sim.composed.actions.ctrl
+    rig, height = m.body_mocapid[m.body(RIG).id], sim.composed.camera_height
     start = time.perf_counter()
     for a in actions:
         d.ctrl[:] = ctrl[a]
         for _ in range(sim.substeps):
             mujoco.mj_step(m, d)
+        d.mocap_pos[rig] = (d.qpos[0], 0.0, height)  # the same camera, following the robot
+        mujoco.mj_kinematics(m, d)
         renderer.update_scene(d, camera=CAMERA)
         renderer.render()
     elapsed = time.perf_counter() - start
