@@ -35,3 +35,9 @@ control:
   episode_steps: 500
 agent:
   type: dreamerv2
+  size: paper
+# Paper scale. The paper does not state its budget; 1,000,000 env steps is 2,000 episodes of 500 steps.
+# The README's quick start overrides these on the command line (--size tiny --steps ...).
+train:
+  steps: 1000000
+  prefill_episodes: 40
