@@ -65,6 +65,7 @@ class Simulation:
         self._rig = m.body_mocapid[m.body(RIG).id]
         self._sole = {s: set(ids) for s, ids in self.composed.sole_geoms.items()}
         self._renderer = None
+        self._video: dict[tuple[int, int], mujoco.Renderer] = {}
         obs = recipe.observation
         if obs.type == "pixels":
             self._renderer = mujoco.Renderer(m, obs.height, obs.width)
@@ -167,13 +168,13 @@ class Simulation:
                 found[k] |= other in self._sole[side]
         return found
 
-    def render(self, width: int | None = None, height: int | None = None) -> np.ndarray:
-        """An RGB frame from the tracking camera (for videos), at any size."""
-        renderer = mujoco.Renderer(self.model, height or 240, width or 320)
+    def render(self, width: int = 320, height: int = 240) -> np.ndarray:
+        """An RGB frame from the tracking camera (for videos and snapshots), at any size."""
+        renderer = self._video.get((width, height))
+        if renderer is None:
+            renderer = self._video[width, height] = mujoco.Renderer(self.model, height, width)
         renderer.update_scene(self.data, camera=CAMERA)
-        frame = renderer.render()
-        renderer.close()
-        return frame
+        return renderer.render()
 
     def _observe(self) -> np.ndarray:
         d = self.data
@@ -186,7 +187,8 @@ class Simulation:
         return (rgb @ LUMA + 0.5).astype(np.uint8)[None]
 
     def close(self) -> None:
-        """Free the renderer."""
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        """Free the renderers."""
+        for renderer in [self._renderer, *self._video.values()]:
+            if renderer is not None:
+                renderer.close()
+        self._renderer, self._video = None, {}
