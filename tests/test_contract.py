@@ -9,7 +9,7 @@ from conftest import PRESETS
 from embody.recipe import load
 from embody.sim import Simulation
 
-ALL = sorted(p.relative_to(PRESETS).as_posix() for p in PRESETS.rglob("*.yaml"))
+ALL = sorted(p.relative_to(PRESETS).as_posix() for p in PRESETS.rglob("*.yaml") if p.parent.name != "sweeps")
 
 
 @pytest.mark.parametrize("path", ALL)

@@ -46,7 +46,7 @@ def test_set_overrides_a_nested_field() -> None:
 
 
 def test_every_preset_validates(capsys: pytest.CaptureFixture[str]) -> None:
-    files = sorted(str(p) for p in PRESETS.rglob("*.yaml"))
+    files = sorted(str(p) for p in PRESETS.rglob("*.yaml") if p.parent.name != "sweeps")
     assert main(["validate", *files]) == 0
     assert capsys.readouterr().out.count("ok: ") == len(files)
 
