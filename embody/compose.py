@@ -30,7 +30,6 @@ class Composed:
     rewards: list[RewardTerm]
     terrain: Any
     mounts: Mounts
-    stand_qpos: np.ndarray
     camera_height: float
     sole_geoms: dict[str, list[int]] = field(default_factory=dict)
 
@@ -159,4 +158,4 @@ def build(recipe: BaseModel) -> Composed:
         for name, cfg, _, names in actuators
     ]
     actions = ActionTable(levels, model.nu)
-    return Composed(spec, model, actions, rewards, terrain, mounts, stand, body.standing_height(), sole)
+    return Composed(spec, model, actions, rewards, terrain, mounts, body.standing_height(), sole)

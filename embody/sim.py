@@ -126,6 +126,8 @@ class Simulation:
         diagnostics = {
             "joint_angles": d.qpos[self._angles].copy(),
             "foot_joint": d.qpos[self._foot].copy(),
+            # The paper's foot angle (compared with the human ankle): ankle + foot joint, right then left.
+            "foot_angle": d.qpos[self._foot] + d.qpos[self._angles[[2, 5]]],
             "pelvis": np.array([x, height, float(d.qvel[self._vx])]),
             "work_abs": work[0].copy(),
             "work_pos": work[1].copy(),

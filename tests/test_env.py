@@ -31,6 +31,9 @@ def test_check_env_specs(name: str, obs: str) -> None:
     assert set(td["next", "reward_terms"].keys()) == {"forward_velocity", "pelvis_height"}
     assert td["next", "diagnostics", "joint_angles"].shape == (3, 6)
     assert td["next", "diagnostics", "work_abs"].shape == (3, 6)
+    diag = td["next", "diagnostics"]
+    ankles = diag["joint_angles"][:, [2, 5]]
+    assert torch.allclose(diag["foot_angle"], ankles + diag["foot_joint"])
     env.close()
 
 
