@@ -64,6 +64,15 @@ def load_checkpoint(root: Path, agent: Any, replay: Any) -> dict[str, Any]:
     return dict(state["counters"])
 
 
+def saved_replay_capacity(root: Path) -> int | None:
+    """The replay capacity of the checkpoint ``root/latest`` points at, or None without one."""
+    pointer = root / "latest"
+    if not pointer.exists():
+        return None
+    meta = root / pointer.read_text().strip() / "replay" / "replay.json"
+    return int(json.loads(meta.read_text())["capacity"])
+
+
 def read_rows(path: Path, keep: Callable[[dict[str, str]], bool] | None = None) -> list[dict[str, str]]:
     """Read a CSV as dict rows; with ``keep``, atomically rewrite the file with only the kept rows."""
     if not path.exists():

@@ -24,7 +24,7 @@ from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
 from embody.agents.random import RandomAgent
-from embody.checkpoint import load_checkpoint, read_rows, save_checkpoint, write_meta
+from embody.checkpoint import load_checkpoint, read_rows, save_checkpoint, saved_replay_capacity, write_meta
 from embody.episode import Episode, run_episode
 from embody.replay import Replay
 
@@ -52,17 +52,19 @@ class TrainConfig(BaseModel):
 
 
 def _make_agent(agent_config: Any, observation_spec: Any, action_spec: Any, device: str) -> Any:
-    """Build the agent from the registry; fall back to the built-in agents if the registry cannot load."""
-    try:
-        from embody.registry import registry
+    """Build the agent through the registry, so that plugin agents work like the built-in ones."""
+    from embody.registry import registry
 
-        factory = registry().get("agent", agent_config.type).factory
-    except (ImportError, LookupError):
-        from embody.agents.dreamerv2 import make_dreamerv2
-        from embody.agents.random import make_random
-
-        factory = {"dreamerv2": make_dreamerv2, "random": make_random}[agent_config.type]
+    factory = registry().get("agent", agent_config.type).factory
     return factory(agent_config, observation_spec, action_spec, device)
+
+
+def replay_capacity(cfg: TrainConfig, saved: int | None) -> int:
+    """Rows to allocate: a resumed run keeps its buffer's; a new one needs no more than its budget can fill.
+
+    A run of N steps writes N rows plus one reset row per episode; 1.25 N + 1000 covers episodes of four steps
+    or more on average, and the ring buffer drops the oldest rows if a run writes more."""
+    return saved if saved is not None else min(cfg.replay_capacity, cfg.steps + cfg.steps // 4 + 1000)
 
 
 class _CsvLog:
@@ -145,7 +147,8 @@ def train(
     prefill_agent = RandomAgent(env.action_spec)
     train_every = cfg.train_every or int(getattr(agent_config, "train_every", 5))
     batch_size = int(getattr(agent_config, "batch_size", 16))
-    replay = Replay(cfg.replay_capacity, obs_key, num_actions, int(getattr(agent_config, "batch_length", 50)),
+    capacity = replay_capacity(cfg, saved_replay_capacity(ckpt_root) if resuming else None)
+    replay = Replay(capacity, obs_key, num_actions, int(getattr(agent_config, "batch_length", 50)),
                     memmap_dir=run_dir / "replay_memmap" if cfg.memmap else None)  # fmt: skip
     counters = {"env_step": 0, "episode": 0, "updates": 0, "pretrained": False,
                 "next_eval": cfg.eval_every, "next_ckpt": cfg.checkpoint_every, "next_log": cfg.log_every}  # fmt: skip

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import torch
 
+from embody.checkpoint import saved_replay_capacity
 from embody.cli import UserError
 from embody.replay import Replay
 
@@ -83,7 +84,9 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
     assert len(list((run_dir / "episodes").glob("ep*.npz"))) == len(rows)
 
     # The final replay buffer starts with exactly the transitions it held at the checkpoint.
-    before, after = Replay(5000, "observation", 2, 10), Replay(5000, "observation", 2, 10)
+    capacity = saved_replay_capacity(run_dir / "checkpoints")
+    assert capacity == 700 + 700 // 4 + 1000  # capped to what the run can fill, not replay_capacity=5000
+    before, after = Replay(capacity, "observation", 2, 10), Replay(capacity, "observation", 2, 10)
     before.loads(saved / "replay")
     after.loads(_latest(run_dir) / "replay")
     n = before.count
