@@ -19,13 +19,7 @@ def main(argv: list[str] | None = None) -> int:
     subs = parser.add_subparsers(dest="command", required=True)
     modules = {}
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"embody.commands.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"embody.commands.{name}":
-                raise
-            continue
-        modules[name] = module
+        module = modules[name] = importlib.import_module(f"embody.commands.{name}")
         sub = subs.add_parser(name, help=module.__doc__.splitlines()[0], description=module.__doc__)
         module.add_arguments(sub)
     args = parser.parse_args(argv)

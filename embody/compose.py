@@ -117,16 +117,15 @@ def _sole_clearance(
     return lowest
 
 
-def _stand(model: mujoco.MjModel, terrain: Any, sole: list[int]) -> np.ndarray:
+def _stand(model: mujoco.MjModel, terrain: Any, mounts: Mounts, sole: list[int]) -> np.ndarray:
     """Standing pose: straight legs, feet parallel to the slope, soles just touching the ground."""
     data = mujoco.MjData(model)
-    slope = math.radians(getattr(terrain.config, "angle", 0.0))
-    for side in SIDES:
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"ankle_{side}")
-        if jid >= 0:
-            data.qpos[model.jnt_qposadr[jid]] = slope  # an ascending slope dorsiflexes the ankle
-    mujoco.mj_kinematics(model, data)
     normal = np.asarray(terrain.normal())
+    slope = math.atan2(-normal[0], normal[2])
+    for side in SIDES:
+        ankle = model.joint(mounts.get(side, "ankle")).id
+        data.qpos[model.jnt_qposadr[ankle]] = slope  # an ascending slope dorsiflexes the ankle
+    mujoco.mj_kinematics(model, data)
     zid = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "pelvis_z")]
     data.qpos[zid] -= _sole_clearance(model, data, sole, normal, terrain) / normal[2] - 1e-4
     return data.qpos.copy()
@@ -141,7 +140,7 @@ def build(recipe: BaseModel) -> Composed:
     _camera(spec, recipe.camera, body.standing_height())
     model = spec.compile()
     sole = {side: [model.geom(n).id for n in mounts.get(side, "sole").split()] for side in SIDES}
-    stand = _stand(model, terrain, sole["r"] + sole["l"])
+    stand = _stand(model, terrain, mounts, sole["r"] + sole["l"])
     data = mujoco.MjData(model)
     data.qpos[:] = stand
     mujoco.mj_kinematics(model, data)
