@@ -69,8 +69,7 @@ class Simulation:
         obs = recipe.observation
         if obs.type == "pixels":
             self._renderer = mujoco.Renderer(m, obs.height, obs.width)
-        self._work = np.zeros((2, m.nu))
-        self._power = np.zeros(m.nu)
+        self._power = np.zeros((self.substeps, m.nu))  # per substep, reused
         self.t = 0
 
     @property
@@ -106,21 +105,19 @@ class Simulation:
         m, d = self.model, self.data
         d.ctrl[:] = self.composed.actions.control(action)
         x0 = d.qpos[self._x]
-        work, power = self._work, self._power
-        work[:] = 0.0
-        for _ in range(self.substeps):
+        power = self._power
+        for i in range(self.substeps):
             mujoco.mj_step(m, d)
             # actuator_force/velocity come from the same forward pass, so F·v is the power of that substep.
-            np.multiply(d.actuator_force, d.actuator_velocity, out=power)
-            work[1] += np.maximum(power, 0.0)
-            work[0] += np.abs(power)
-        work *= m.opt.timestep
+            np.multiply(d.actuator_force, d.actuator_velocity, out=power[i])
+        dt = m.opt.timestep
+        work_abs, work_pos = np.abs(power).sum(0) * dt, np.maximum(power, 0.0).sum(0) * dt
         self.t += 1
         self._check_physics()
         self._follow()
         x = float(d.qpos[self._x])
         height = float(d.xpos[self._pelvis, 2]) - self.composed.terrain.height(x)
-        state = StepState(x=x, z=height, xdot=(x - x0) / self.control_dt, work=float(work[0].sum()))
+        state = StepState(x=x, z=height, xdot=(x - x0) / self.control_dt, work=float(work_abs.sum()))
         reward, terms = weighted_sum(self.composed.rewards, state)
         control = self.recipe.control
         diagnostics = {
@@ -129,8 +126,8 @@ class Simulation:
             # The paper's foot angle (compared with the human ankle): ankle + foot joint, right then left.
             "foot_angle": d.qpos[self._foot] + d.qpos[self._angles[[2, 5]]],
             "pelvis": np.array([x, height, float(d.qvel[self._vx])]),
-            "work_abs": work[0].copy(),
-            "work_pos": work[1].copy(),
+            "work_abs": work_abs,
+            "work_pos": work_pos,
             "contacts": self._contacts(),
         }
         return Step(
