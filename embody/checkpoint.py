@@ -54,9 +54,15 @@ def save_checkpoint(root: Path, agent: Any, replay: Any, counters: dict[str, Any
     return root / name
 
 
+def latest_checkpoint(root: Path) -> Path | None:
+    """The checkpoint directory ``root/latest`` points at, or None before the first checkpoint."""
+    pointer = root / "latest"
+    return root / pointer.read_text().strip() if pointer.exists() else None
+
+
 def load_checkpoint(root: Path, agent: Any, replay: Any) -> dict[str, Any]:
     """Restore the checkpoint ``root/latest`` points at into ``agent`` and ``replay``; return its counters."""
-    path = root / (root / "latest").read_text().strip()
+    path = latest_checkpoint(root)
     state = torch.load(path / "state.pt", weights_only=False, map_location="cpu")  # resumable on another device
     agent.load_state_dict(state["agent"])
     replay.loads(path / "replay")
@@ -66,11 +72,10 @@ def load_checkpoint(root: Path, agent: Any, replay: Any) -> dict[str, Any]:
 
 def saved_replay_capacity(root: Path) -> int | None:
     """The replay capacity of the checkpoint ``root/latest`` points at, or None without one."""
-    pointer = root / "latest"
-    if not pointer.exists():
+    path = latest_checkpoint(root)
+    if path is None:
         return None
-    meta = root / pointer.read_text().strip() / "replay" / "replay.json"
-    return int(json.loads(meta.read_text())["capacity"])
+    return int(json.loads((path / "replay" / "replay.json").read_text())["capacity"])
 
 
 def read_rows(path: Path, keep: Callable[[dict[str, str]], bool] | None = None) -> list[dict[str, str]]:

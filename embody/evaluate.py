@@ -15,10 +15,11 @@ import numpy as np
 import torch
 
 from embody.analysis.summary import episode_summary
+from embody.checkpoint import latest_checkpoint
 from embody.env import make_env
 from embody.episode import run_episode
 from embody.recipe import load
-from embody.registry import registry
+from embody.train import make_agent
 
 SNAPSHOT_EVERY = 5  # control steps between stored snapshot frames (0.25 s)
 FRAME_SIZE = (128, 160)  # multiples of 16, as video codecs want
@@ -27,14 +28,9 @@ FRAME_SIZE = (128, 160)  # multiples of 16, as video codecs want
 def load_agent(run_dir: Path, env: Any, device: str = "cpu") -> Any:
     """The run's agent with the weights of its latest checkpoint."""
     recipe = load(run_dir / "recipe.resolved.yaml")
-    agent = (
-        registry()
-        .get("agent", recipe.agent.type)
-        .factory(recipe.agent, env.observation_spec, env.action_spec, device)
-    )
-    root = run_dir / "checkpoints"
-    latest = root / (root / "latest").read_text().strip()
-    agent.load_state_dict(torch.load(latest / "state.pt", weights_only=False)["agent"])
+    agent = make_agent(recipe.agent, env.observation_spec, env.action_spec, device)
+    state = torch.load(latest_checkpoint(run_dir / "checkpoints") / "state.pt", weights_only=False, map_location=device)
+    agent.load_state_dict(state["agent"])
     return agent
 
 

@@ -51,7 +51,7 @@ class TrainConfig(BaseModel):
     torch_threads: int = 0  # intra-op CPU threads; 0 = torch's default. 1 is fastest for tiny nets on a busy CPU
 
 
-def _make_agent(agent_config: Any, observation_spec: Any, action_spec: Any, device: str) -> Any:
+def make_agent(agent_config: Any, observation_spec: Any, action_spec: Any, device: str) -> Any:
     """Build the agent through the registry, so that plugin agents work like the built-in ones."""
     from embody.registry import registry
 
@@ -141,7 +141,7 @@ def train(
     torch.manual_seed(cfg.seed)
     env = env_factory()
     env.set_seed(cfg.seed)
-    agent = _make_agent(agent_config, env.observation_spec, env.action_spec, device)
+    agent = make_agent(agent_config, env.observation_spec, env.action_spec, device)
     obs_key = "pixels" if "pixels" in env.observation_spec.keys() else "observation"
     num_actions = int(env.action_spec.shape[-1])
     prefill_agent = RandomAgent(env.action_spec)

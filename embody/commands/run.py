@@ -12,12 +12,12 @@ from pathlib import Path
 
 import torch
 
+from embody.commands.common import add_recipe_arguments
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The `embody run` flags."""
-    parser.add_argument("recipe", metavar="RECIPE", help="recipe YAML file, e.g. presets/passive_walk.yaml")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a recipe field, e.g. --set train.steps=5000 (repeatable)")  # fmt: skip
+    add_recipe_arguments(parser)
     parser.add_argument("--size", choices=["tiny", "dmc", "paper"], help="agent size preset (agent.size)")
     parser.add_argument("--steps", type=int, help="env-step budget (train.steps)")
     parser.add_argument("--seed", type=int, help="seed (train.seed); also names the run dir seed<k>")
@@ -45,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     from embody.env import make_env
     from embody.train import train
 
-    overrides = list(args.set)
+    overrides = list(args.overrides)
     if args.size:
         overrides.append(f"agent.size={args.size}")
     if args.steps is not None:
