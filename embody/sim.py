@@ -97,7 +97,6 @@ class Simulation:
             d.qpos[self._angles] += self.rng.uniform(-noise, noise, size=self._angles.size)
         mujoco.mj_forward(m, d)
         self.t = 0
-        self._follow()
         return self._observe()
 
     def step(self, action: int) -> Step:
@@ -114,7 +113,6 @@ class Simulation:
         work_abs, work_pos = np.abs(power).sum(0) * dt, np.maximum(power, 0.0).sum(0) * dt
         self.t += 1
         self._check_physics()
-        self._follow()
         x = float(d.qpos[self._x])
         height = float(d.xpos[self._pelvis, 2]) - self.composed.terrain.height(x)
         state = StepState(x=x, z=height, xdot=(x - x0) / self.control_dt, work=float(work_abs.sum()))
@@ -147,7 +145,7 @@ class Simulation:
             0.0,
             self.composed.terrain.height(x) + self.composed.camera_height,
         )
-        mujoco.mj_kinematics(self.model, self.data)  # place the camera before rendering
+        mujoco.mj_kinematics(self.model, self.data)  # place the camera; only rendering needs it
 
     def _check_physics(self) -> None:
         d = self.data
@@ -172,6 +170,7 @@ class Simulation:
         renderer = self._video.get((width, height))
         if renderer is None:
             renderer = self._video[width, height] = mujoco.Renderer(self.model, height, width)
+        self._follow()
         renderer.update_scene(self.data, camera=CAMERA)
         return renderer.render()
 
@@ -179,6 +178,7 @@ class Simulation:
         d = self.data
         if self._renderer is None:
             return np.concatenate([d.qpos[1:], d.qvel]).astype(np.float32)
+        self._follow()
         self._renderer.update_scene(d, camera=CAMERA)
         rgb = self._renderer.render()
         if not self.recipe.observation.grayscale:
