@@ -16,8 +16,8 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from embody.compose import CAMERA, RIG  # noqa: E402
-from embody.env import make_env  # noqa: E402
+from embody.envs.torchrl import make_env  # noqa: E402
+from embody.sim.compose import CAMERA, RIG  # noqa: E402
 
 
 def bare_loop(env, actions: np.ndarray) -> float:

@@ -6,11 +6,9 @@ import argparse
 import importlib
 import sys
 
+from embody.errors import UserError
+
 COMMANDS = ["run", "eval", "analyze", "sweep", "rollout", "compose", "actions", "validate", "schema", "plugins"]
-
-
-class UserError(Exception):
-    """A mistake in the user's input: printed as one line, exit code 2, no traceback."""
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -16,7 +16,7 @@ import torch
 
 from embody.analysis.summary import episode_summary
 from embody.checkpoint import latest_checkpoint
-from embody.env import make_env
+from embody.envs.torchrl import make_env
 from embody.episode import run_episode
 from embody.recipe import load
 from embody.train import make_agent

@@ -16,7 +16,7 @@ from typing import Annotated, Any, Literal, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
-from embody.cli import UserError
+from embody.errors import RecipeError
 from embody.registry import Registry, did_you_mean, registry
 
 # Recipe section -> (component kind, keyed by name?)
@@ -105,10 +105,6 @@ def recipe_model() -> type[BaseModel]:
         else:
             fields[section] = (union, ...)
     return create_model("Recipe", __base__=Strict, **fields)
-
-
-class RecipeError(UserError):
-    """A recipe that cannot be loaded: one line per problem, each naming the field, the value and the choices."""
 
 
 def _read_yaml(path: Path) -> dict[str, Any]:

@@ -10,7 +10,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from embody.cli import UserError
+from embody.errors import UserError
 
 
 class SweepFile(BaseModel):

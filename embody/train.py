@@ -116,7 +116,7 @@ def train(
     ``env_factory()`` builds a TorchRL env (called once for training and once, lazily, for evaluation).
     Raises ``embody.cli.UserError`` if the run is finished and ``force`` is false. KeyboardInterrupt saves a
     checkpoint and is re-raised."""
-    from embody.cli import UserError
+    from embody.errors import UserError
 
     cfg = train_config
     run_dir = Path(run_dir)

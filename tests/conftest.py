@@ -24,6 +24,6 @@ def preset(name: str, *overrides: str):
 @cache
 def composed(name: str, *overrides: str):
     """A composed preset (cached; do not mutate its model)."""
-    from embody.compose import build
+    from embody.sim.compose import build
 
     return build(preset(name, *overrides))

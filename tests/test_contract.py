@@ -7,7 +7,7 @@ import pytest
 from conftest import PRESETS
 
 from embody.recipe import load
-from embody.sim import Simulation
+from embody.sim.simulation import Simulation
 
 ALL = sorted(p.relative_to(PRESETS).as_posix() for p in PRESETS.rglob("*.yaml") if p.parent.name != "sweeps")
 

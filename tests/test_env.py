@@ -13,8 +13,8 @@ from conftest import PAPER_PRESETS, PRESETS, preset
 from torchrl.envs import ParallelEnv, SerialEnv
 from torchrl.envs.utils import check_env_specs
 
-from embody.env import make_env
-from embody.sim import PhysicsError, Simulation
+from embody.envs.torchrl import make_env
+from embody.sim.simulation import PhysicsError, Simulation
 
 STATE = "observation={type: state}"
 
@@ -143,7 +143,7 @@ def test_nan_is_reported_with_its_step() -> None:
 def test_gym_adapter() -> None:
     import gymnasium
 
-    from embody import gym
+    from embody.envs import gymnasium as gym
 
     env = gym.make(PRESETS / "passive_run.yaml")
     obs, _ = env.reset(seed=0)

@@ -56,7 +56,7 @@ def test_plugin_types_are_listed_and_in_the_schema(
 
 
 def test_plugin_reward_term_runs_in_a_recipe(plugin_site: Path) -> None:
-    from embody.sim import Simulation
+    from embody.sim.simulation import Simulation
 
     with pytest.warns(UserWarning, match="broken-plugin"):
         loaded = recipe.load(

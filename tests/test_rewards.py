@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 from conftest import preset
 
-from embody.compose import build
 from embody.rewards.base import StepState, weighted_sum
 from embody.rewards.forward_velocity import ForwardVelocity, ForwardVelocityConfig
 from embody.rewards.pelvis_height import PelvisHeight, PelvisHeightConfig
+from embody.sim.compose import build
 
 
 @pytest.mark.parametrize(

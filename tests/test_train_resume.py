@@ -15,7 +15,7 @@ import pytest
 import torch
 
 from embody.checkpoint import saved_replay_capacity
-from embody.cli import UserError
+from embody.errors import UserError
 from embody.replay import Replay
 
 SCRIPT = """

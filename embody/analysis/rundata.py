@@ -16,12 +16,10 @@ from typing import Any
 import numpy as np
 import yaml
 
+from embody.errors import RunError
+
 RECIPE_FILE = "recipe.resolved.yaml"
 METRICS_FILE = "metrics.csv"
-
-
-class RunError(ValueError):
-    """A path that is not a readable run directory; the message is one line."""
 
 
 def _walk(node: Any) -> Iterable[Any]:

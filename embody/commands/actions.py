@@ -14,7 +14,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the table; forces in N, torques in N·m, right leg _r and left leg _l (antiphase)."""
-    from embody.compose import build
+    from embody.sim.compose import build
 
     rows = build(load_recipe(args)).actions.rows()
     header = list(rows[0])

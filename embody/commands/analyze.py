@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from embody.cli import UserError
+from embody.errors import UserError
 
 GAITS = ("walking", "running")
 

@@ -16,7 +16,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build, compile and write the model; print a one-line summary."""
-    from embody.compose import build
+    from embody.sim.compose import build
 
     composed = build(load_recipe(args))
     args.output.parent.mkdir(parents=True, exist_ok=True)

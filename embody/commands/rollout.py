@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from embody.cli import UserError
 from embody.commands.common import add_recipe_arguments, load_recipe
+from embody.errors import UserError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -23,7 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the episodes with the uniform random policy."""
-    from embody.sim import Simulation
+    from embody.sim.simulation import Simulation
 
     if args.episodes < 1:
         raise UserError(f"--episodes must be at least 1, got {args.episodes}")

@@ -30,7 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def resolve_device(name: str) -> str:
     """``auto`` → cuda if available, else cpu; ``cuda`` without a GPU is a user error."""
-    from embody.cli import UserError
+    from embody.errors import UserError
 
     if name == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
@@ -42,7 +42,7 @@ def resolve_device(name: str) -> str:
 def run(args: argparse.Namespace) -> int:
     """Load the recipe, apply the flags, and train (or resume) its run directory."""
     from embody import recipe as recipes
-    from embody.env import make_env
+    from embody.envs.torchrl import make_env
     from embody.train import train
 
     overrides = list(args.overrides)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import yaml
 
-from embody.cli import UserError
+from embody.errors import UserError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from embody.cli import UserError
+from embody.errors import UserError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

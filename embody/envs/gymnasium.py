@@ -1,4 +1,4 @@
-"""A Gymnasium adapter, for users of other RL libraries: `embody.gym.make("presets/passive_walk.yaml")`."""
+"""A Gymnasium adapter, for users of other RL libraries: `embody.envs.gymnasium.make("presets/passive_walk.yaml")`."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import numpy as np
 from pydantic import BaseModel
 
 from embody.recipe import load
-from embody.sim import Simulation
+from embody.sim.simulation import Simulation
 
 
 class EmbodyGymEnv(gymnasium.Env):

@@ -13,8 +13,9 @@ import numpy as np
 from pydantic import BaseModel
 
 from embody.components import SIDES
-from embody.compose import CAMERA, RIG, Composed, build
+from embody.errors import PhysicsError
 from embody.rewards.base import StepState, weighted_sum
+from embody.sim.compose import CAMERA, RIG, Composed, build
 
 JOINTS = ("hip", "knee", "ankle")
 LUMA = np.array([0.299, 0.587, 0.114], dtype=np.float32)  # ITU-R BT.601
@@ -23,10 +24,6 @@ BADNESS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_BADQVEL,
 )
-
-
-class PhysicsError(RuntimeError):
-    """The physics diverged (NaN or MuJoCo's instability warning) at a known step."""
 
 
 @dataclass

@@ -16,7 +16,7 @@ from torchrl.data import Bounded, Categorical, Composite, OneHot, Unbounded
 from torchrl.envs import EnvBase
 
 from embody.recipe import load
-from embody.sim import Simulation
+from embody.sim.simulation import Simulation
 
 DIAGNOSTICS = {"joint_angles": 6, "foot_joint": 2, "foot_angle": 2, "pelvis": 3}
 

@@ -10,11 +10,11 @@ import mujoco
 import numpy as np
 from pydantic import BaseModel
 
-from embody.actions import ActionTable, ActuatorLevels
 from embody.components import SIDES, BuildContext, Mounts
 from embody.recipe import CameraConfig
 from embody.registry import registry
 from embody.rewards.base import RewardTerm
+from embody.sim.action_table import ActionTable, ActuatorLevels
 
 CAMERA = "tracking"
 RIG = "camera_rig"
