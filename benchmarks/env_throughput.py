@@ -27,7 +27,7 @@ def bare_loop(env, actions: np.ndarray) -> float:
     mujoco.mj_resetDataKeyframe(m, d, 0)
     renderer = mujoco.Renderer(m, *sim.observation_shape()[1:])
     ctrl = sim.composed.actions.ctrl
-    rig, height = m.body_mocapid[m.body(RIG).id], sim.composed.camera_height
+    rig, height = m.body_mocapid[m.body(RIG).id], sim.parts.standing_height
     start = time.perf_counter()
     for a in actions:
         d.ctrl[:] = ctrl[a]

@@ -1,11 +1,15 @@
-"""Shared types for components: the config base class, mounts and the build context."""
+"""The contracts every component honours: the config base, mounts, the body's declared parts, the build context
+and the lifecycle hooks. The core reads a body only through `BodyParts`, never by element names."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import mujoco
+import numpy as np
 from pydantic import BaseModel, ConfigDict
+
+from embody.errors import did_you_mean
 
 SIDES = ("r", "l")
 
@@ -16,19 +20,51 @@ class ComponentConfig(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+class MountError(KeyError):
+    """A mount the body does not have; the message lists the body's mounts."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
 @dataclass
 class Mounts:
     """Named attachment points of a body, per side: mount name -> MjSpec element name."""
 
     sides: dict[str, dict[str, str]] = field(default_factory=dict)
 
+    def names(self) -> list[str]:
+        """The mount names every side has."""
+        return sorted(set.intersection(*(set(m) for m in self.sides.values()))) if self.sides else []
+
     def get(self, side: str, mount: str) -> str:
-        """The element name of `mount` on `side`, or a KeyError naming the available mounts."""
+        """The element name of `mount` on `side`, or a MountError naming the available mounts."""
         try:
             return self.sides[side][mount]
         except KeyError:
-            known = ", ".join(sorted(self.sides.get(side, {})))
-            raise KeyError(f"body has no mount '{mount}' on side '{side}'; mounts: {known}") from None
+            known = sorted(self.sides.get(side, {}))
+            raise MountError(
+                f"body has no mount '{mount}' on side '{side}'; mounts: {', '.join(known)}"
+                + did_you_mean(mount, known)
+            ) from None
+
+
+@dataclass(frozen=True)
+class BodyParts:
+    """What a body declares about itself, in MjSpec element names (dm_control's `Walker` in spirit).
+
+    `joints` are the observable joint kinds of each side, in order; `angles` are the named angles compared with
+    human gait data, each the sum of joints of one side (e.g. a foot angle = ankle + toe joint).
+    """
+
+    root: str
+    root_x: str
+    root_z: str
+    joints: tuple[str, ...]
+    angles: dict[str, tuple[str, ...]]
+    feet: dict[str, tuple[str, ...]]
+    mounts: Mounts
+    standing_height: float
 
 
 @dataclass
@@ -37,3 +73,44 @@ class BuildContext:
 
     spec: mujoco.MjSpec
     mounts: Mounts
+
+
+class Component:
+    """Lifecycle hooks a component may override; the defaults do nothing."""
+
+    def after_compile(self, spec: mujoco.MjSpec, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Called once with the compiled model at the standing pose; edits to `spec` apply to the final model."""
+
+    def on_reset(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Called at the start of every episode, after the standing pose is set and before it is observed."""
+
+
+class Body(Component):
+    """A body builds its kinematic tree and declares its parts."""
+
+    def build(self, spec: mujoco.MjSpec) -> BodyParts:
+        """Add the body to `spec.worldbody` and declare its parts."""
+        raise NotImplementedError
+
+    def standing_pose(self, model: mujoco.MjModel, qpos: np.ndarray, slope: float) -> None:
+        """Set the joint angles of standing on ground of `slope` radians (positive ascends) into `qpos`.
+
+        The root's height is set afterwards, so that the feet just touch the ground."""
+
+
+class Terrain(Component):
+    """A terrain adds the ground and knows its height and normal."""
+
+    ground: str = "ground"
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        """Add the ground geoms."""
+        raise NotImplementedError
+
+    def height(self, x: float) -> float:
+        """Ground height below world position x."""
+        raise NotImplementedError
+
+    def normal(self) -> tuple[float, float, float]:
+        """The ground's unit normal."""
+        raise NotImplementedError

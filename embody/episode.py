@@ -63,8 +63,8 @@ class Episode:
             out["energy_kj"] = float(np.sum(self.diags["work_abs"])) / 1000.0
         if "work_pos" in self.diags:
             out["positive_work_kj"] = float(np.sum(self.diags["work_pos"])) / 1000.0
-        if "pelvis" in self.diags and self.diags["pelvis"]:
-            out["distance"] = float(self.diags["pelvis"][-1][0] - self.diags["pelvis"][0][0])
+        if "root" in self.diags and self.diags["root"]:
+            out["distance"] = float(self.diags["root"][-1][0] - self.diags["root"][0][0])
         return out
 
     def arrays(self, dt: float) -> dict[str, np.ndarray]:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import difflib
+
 
 class UserError(Exception):
     """A mistake in the user's input: printed as one line, exit code 2, no traceback."""
@@ -17,3 +19,9 @@ class RunError(UserError):
 
 class PhysicsError(RuntimeError):
     """The physics diverged (NaN or MuJoCo's instability warning) at a known step."""
+
+
+def did_you_mean(word: str, choices: list[str]) -> str:
+    """' (did you mean 'x'?)' for the closest of `choices`, or ''."""
+    close = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""

@@ -16,26 +16,24 @@ import torch
 
 from embody.analysis.summary import episode_summary
 from embody.checkpoint import latest_checkpoint
+from embody.envs.keys import observation_key
 from embody.envs.torchrl import make_env
 from embody.episode import run_episode
 from embody.recipe import load
+from embody.rundir import RunDir
 from embody.train import make_agent
 
 SNAPSHOT_EVERY = 5  # control steps between stored snapshot frames (0.25 s)
 FRAME_SIZE = (128, 160)  # multiples of 16, as video codecs want
 
 
-def load_agent(run_dir: Path, env: Any, device: str = "cpu") -> Any:
+def load_agent(run: RunDir, env: Any, device: str = "cpu") -> Any:
     """The run's agent with the weights of its latest checkpoint."""
-    recipe = load(run_dir / "recipe.resolved.yaml")
+    recipe = load(run.recipe)
     agent = make_agent(recipe.agent, env.observation_spec, env.action_spec, device)
-    state = torch.load(latest_checkpoint(run_dir / "checkpoints") / "state.pt", weights_only=False, map_location=device)
+    state = torch.load(latest_checkpoint(run.checkpoints) / "state.pt", weights_only=False, map_location=device)
     agent.load_state_dict(state["agent"])
     return agent
-
-
-def _slope_dir(angle: float) -> str:
-    return f"slope{angle:+g}"
 
 
 def _episode(env: Any, agent: Any, obs_key: str, every: int | None) -> tuple[Any, list[np.ndarray]]:
@@ -60,16 +58,15 @@ def evaluate(
     """Run the final policy greedily on each slope; return the eval directory."""
     from embody.analysis.media import write_video
 
-    run_dir = Path(run_dir)
-    out = run_dir / "eval"
-    out.mkdir(exist_ok=True)
+    run = RunDir(Path(run_dir))
+    run.eval.mkdir(exist_ok=True)
     rows = []
     agent = None
     for angle in slopes:
-        env = make_env(run_dir / "recipe.resolved.yaml", [f"terrain.angle={angle}"], seed=seed)
-        agent = agent or load_agent(run_dir, env, device)
-        obs_key = "pixels" if "pixels" in env.observation_spec.keys() else "observation"
-        folder = out / _slope_dir(angle)
+        env = make_env(run.recipe, [f"terrain.angle={angle}"], seed=seed)
+        agent = agent or load_agent(run, env, device)
+        obs_key = observation_key(env.observation_spec)
+        folder = run.slope(angle)
         folder.mkdir(exist_ok=True)
         for n in range(episodes):
             every = (1 if video else SNAPSHOT_EVERY if angle == 0 else None) if n == 0 else None
@@ -78,31 +75,21 @@ def evaluate(
             np.savez_compressed(folder / f"ep{n:03d}.npz", **arrays)
             rows.append({"slope": angle, "episode": n, **episode_summary(arrays)})
             if video and n == 0:
-                write_video(
-                    np.stack(frames), out / f"{_slope_dir(angle)}.mp4", fps=round(1 / env.control_dt), scale=1
-                )
+                write_video(np.stack(frames), run.slope_video(angle), fps=round(1 / env.control_dt), scale=1)
             if angle == 0 and n == 0:
                 snapshots = np.stack(frames[:: SNAPSHOT_EVERY // every])
-                np.savez_compressed(
-                    out / "frames_slope+0.npz", frames=snapshots, dt=env.control_dt * SNAPSHOT_EVERY
-                )
-                if obs_key == "pixels" and hasattr(agent, "world_model"):
-                    _openloop(agent, ep, out)
+                np.savez_compressed(run.snapshots, frames=snapshots, dt=env.control_dt * SNAPSHOT_EVERY)
+                if obs_key == "pixels" and "openloop" in agent.capabilities:
+                    _openloop(agent, ep, run.openloop)
         env.close()
-    with open(out / "summary.csv", "w", newline="") as f:
+    with open(run.eval_summary, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    return out
+    return run.eval
 
 
-def _openloop(agent: Any, ep: Any, out: Path, context: int = 5, length: int = 50) -> None:
-    from embody.agents.dreamerv2.openloop import openloop
-
+def _openloop(agent: Any, ep: Any, path: Path, context: int = 5, length: int = 50) -> None:
     obs, prev_action, *_ = ep.replay_rows()
-    real, imagined = openloop(
-        agent.world_model, obs[:length], prev_action[:length], agent.num_actions, context
-    )
-    np.savez_compressed(
-        out / "openloop.npz", real=real[:, 0].numpy(), imagined=imagined[:, 0].numpy(), context=context
-    )
+    real, imagined = agent.openloop(obs[:length], prev_action[:length], context)
+    np.savez_compressed(path, real=real[:, 0].numpy(), imagined=imagined[:, 0].numpy(), context=context)

@@ -16,8 +16,8 @@ from typing import Annotated, Any, Literal, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
-from embody.errors import RecipeError
-from embody.registry import Registry, did_you_mean, registry
+from embody.errors import RecipeError, did_you_mean
+from embody.registry import Registry, registry
 
 # Recipe section -> (component kind, keyed by name?)
 SECTIONS: dict[str, tuple[str, bool]] = {

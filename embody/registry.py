@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import importlib.metadata as md
 import warnings
 from collections.abc import Callable
@@ -13,6 +12,7 @@ from typing import Any
 import pluggy
 
 from embody import __version__, hookspecs
+from embody.errors import did_you_mean
 
 ENTRY_POINT_GROUP = "embody"
 
@@ -31,12 +31,6 @@ class Component:
 
 class UnknownComponent(LookupError):
     """A recipe names a component type that no plugin registered."""
-
-
-def did_you_mean(word: str, choices: list[str]) -> str:
-    """Return ' (did you mean 'x'?)' for the closest choice, or ''."""
-    close = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)
-    return f" (did you mean '{close[0]}'?)" if close else ""
 
 
 class Registry:

@@ -11,23 +11,14 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from embody.analysis.summary import episode_summary
+from embody.recipe import dump, load
 
 DT = 0.05
 STEPS = 500
 
-ACTUATORS = {
-    "passive": {
-        "vas": {"type": "pneumatic_spring", "levels": [400, 0, -400]},
-        "hip": {"type": "quasi_direct_drive", "mount": "hip", "levels": [24, 18, -18, -24]},
-    },
-    "torque": {
-        "hip": {"type": "servo", "mount": "hip", "levels": [753, 502, -502, -753]},
-        "knee": {"type": "servo", "mount": "knee", "levels": [502, 0, -251]},
-    },
-}
+PRESETS = Path(__file__).resolve().parents[1] / "presets"
 
 
 def gait_episode(
@@ -53,16 +44,19 @@ def gait_episode(
     left = offset + amp * np.sin(2 * np.pi * ((phase + 0.5) % 1.0)[:, None] + np.array([0.0, 1.0, 2.0]))
     periodic = np.concatenate([right, left], axis=1)
     walk = np.cumsum(rng.normal(0.0, 0.05, size=(steps, 6)), axis=0)
-    joints = order * periodic + (1.0 - order) * walk
-    foot = np.radians(8.0) * np.sin(2 * np.pi * phase + 0.5)[:, None] * np.ones((1, 2))
+    angles = order * periodic + (1.0 - order) * walk  # hip, knee, foot angle (ankle + toe) of each side
+    foot = np.radians(8.0) * np.sin(2 * np.pi * phase + 0.5)
+    # The planar biped's joints, per side: hip, knee, ankle, toe; its foot angle is ankle + toe.
+    joints = np.stack([angles[:, 0], angles[:, 1], angles[:, 2] - foot, foot,
+                       angles[:, 3], angles[:, 4], angles[:, 5] - foot, foot], axis=1)  # fmt: skip
     contacts = np.stack([phase < duty, ((phase + 0.5) % 1.0) < duty], axis=1)
     x = speed * t
     work_abs = np.full((steps, 2), power * DT)
     return {
         "dt": np.float64(DT),
         "joint_angles": joints,
-        "foot_joint": foot,
-        "pelvis": np.stack([x, np.full(steps, 0.9), np.full(steps, speed)], axis=1),
+        "angles": angles,
+        "root": np.stack([x, np.full(steps, 0.9), np.full(steps, speed)], axis=1),
         "work_abs": work_abs,
         "work_pos": work_abs / 2,
         "contacts": contacts,
@@ -98,8 +92,7 @@ def make_run(
     name = f"{body}_{'walk' if target < 2 else 'run'}"
     run = root / name / f"seed{seed}"
     (run / "episodes").mkdir(parents=True)
-    recipe = {"name": name, "actuators": ACTUATORS[body], "rewards": {"forward_velocity": {"target": target}}}
-    (run / "recipe.resolved.yaml").write_text(yaml.safe_dump(recipe))
+    (run / "recipe.resolved.yaml").write_text(dump(load(PRESETS / f"{name}.yaml", [f"name={name}"])))
     rows = []
     for ep in range(n_episodes):
         order = min(1.0, ep / (n_episodes - 2))
@@ -109,7 +102,7 @@ def make_run(
         # Passive starts lower and rises later than torque, as in the paper's Fig. 3; seeds differ a little.
         ret = float(400 * order ** (2.0 if body == "passive" else 0.5) - 100 * (body == "passive") * (1 - order) - 20 * seed)
         rows.append([(ep + 1) * STEPS, ep, ret, ret, 0.0, data["work_abs"].sum() / 1e3,
-                     data["work_pos"].sum() / 1e3, data["pelvis"][-1, 0], STEPS])
+                     data["work_pos"].sum() / 1e3, data["root"][-1, 0], STEPS])
     with (run / "metrics.csv").open("w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(["env_step", "episode", "return", "forward_velocity", "pelvis_height", "energy_kj",

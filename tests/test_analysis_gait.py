@@ -28,26 +28,21 @@ def test_stance_phases_are_contact_runs():
     assert phases == [(0.0, 1.0), (2.0, 1.5)]
 
 
-def test_foot_angle_is_ankle_plus_foot():
-    ankle = np.array([0.1, -0.2, 0.3])
-    foot = np.array([0.05, 0.05, -0.4])
-    np.testing.assert_allclose(gait.foot_angle(ankle, foot), [0.15, -0.15, -0.1])
-
-
 def test_right_leg_profiles_of_a_sinusoid():
     # A 1 s cycle sampled every 10 ms, strikes at each cycle start: the hip curve is one sine period.
     t = np.arange(0, 8.0, 0.01)
     hip = np.radians(20.0) * np.sin(2 * np.pi * t)
-    joints = np.zeros((len(t), 6))
-    joints[:, 0] = hip
-    joints[:, 2] = 0.1
-    foot = np.full((len(t), 2), 0.2)
+    angles = np.zeros((len(t), 6))  # hip, knee, ankle of the right leg, then of the left
+    angles[:, 0] = hip
+    angles[:, 2] = 0.3
+    angles[:, 3] = 1.0  # the left leg must not leak into the right leg's curves
     strikes = np.arange(0, len(t), 100)
-    profiles = gait.right_leg_profiles(joints, foot, strikes, n_strides=5)
-    assert set(profiles) == {"hip", "knee", "foot"}
+    profiles = gait.right_leg_profiles(angles, ("hip", "knee", "ankle"), strikes, n_strides=5)
+    assert set(profiles) == {"hip", "knee", "ankle"}
     hip_profile = profiles["hip"]
     assert hip_profile.n_strides == 5 and hip_profile.mean_deg.shape == (101,)
     assert hip_profile.mean_deg[25] == pytest.approx(20.0, abs=0.1)
     assert hip_profile.mean_deg[75] == pytest.approx(-20.0, abs=0.1)
-    np.testing.assert_allclose(profiles["foot"].mean_deg, np.degrees(0.3))
-    assert gait.right_leg_profiles(joints, foot, strikes[:1]) == {}
+    np.testing.assert_allclose(profiles["ankle"].mean_deg, np.degrees(0.3))
+    np.testing.assert_allclose(profiles["knee"].mean_deg, 0.0)
+    assert gait.right_leg_profiles(angles, ("hip", "knee", "ankle"), strikes[:1]) == {}

@@ -9,12 +9,12 @@ from embody.cli import main
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 TABLE_HEADERS = [
-    "| group | body | v_d (m/s) | runs |",
-    "| group | body | runs | recurrence, first episodes | recurrence, final episodes |",
-    "| group | body | v_d (m/s) | runs | period (s) | cycles | distance (m) | paper (s) |",
+    "| group | model | v_d (m/s) | runs |",
+    "| group | model | runs | recurrence, first episodes | recurrence, final episodes |",
+    "| group | model | v_d (m/s) | runs | period (s) | cycles | distance (m) | paper (s) |",
     "| group | gait | joint | source |",
     "compared with paper",
-    "| group | body | slope (deg) | trials | distance (m) |",
+    "| group | model | slope (deg) | trials | distance (m) |",
 ]
 
 

@@ -3,7 +3,8 @@
 import pytest
 import yaml
 
-from embody.analysis.rundata import RunError, body_kind, find_runs, target_speed
+from embody.analysis.rundata import RunError, find_runs, paper_model, target_speed
+from embody.analysis.style import group_colours
 
 PASSIVE = """
 name: passive_walk
@@ -17,20 +18,21 @@ rewards:
 """
 
 
-def test_servo_actuator_makes_a_torque_body_whatever_the_name():
-    recipe = yaml.safe_load(PASSIVE)
-    assert body_kind(recipe) == "passive"
-    recipe["actuators"]["knee"] = {"type": "servo", "mount": "knee"}
-    assert body_kind(recipe) == "torque"
-    assert target_speed(recipe) == 1.5
-
-
-def test_name_is_the_fallback_and_unknown_is_an_error():
-    assert body_kind({"name": "torque_run_ablation"}) == "torque"
-    with pytest.raises(RunError):
-        body_kind({"name": "mystery"})
+def test_runs_are_the_papers_only_for_the_papers_presets():
+    assert paper_model(yaml.safe_load(PASSIVE)) == "passive"
+    assert paper_model({"name": "torque_run"}) == "torque"
+    assert paper_model({"name": "torque_walk_state"}) == "torque"
+    # An ablation with servos is its own group, not "the torque model" (it has passive springs too).
+    assert paper_model({"name": "springs_servo_hip_walk", "actuators": {"hip": {"type": "servo"}}}) is None
+    assert paper_model({"name": "passive_no_joint_springs_walk"}) is None
     with pytest.raises(RunError, match="forward_velocity.target"):
         target_speed({"name": "x", "rewards": {}})
+
+
+def test_group_colours_keep_the_papers_and_give_every_other_group_its_own():
+    colours = group_colours([("passive_walk", "passive"), ("a", None), ("torque_walk", "torque"), ("b", None)])
+    assert colours["passive_walk"] == "tab:red" and colours["torque_walk"] == "tab:blue"
+    assert len({colours["a"], colours["b"], "tab:red", "tab:blue"}) == 4
 
 
 def test_folder_of_runs_expands_and_duplicates_count_once(tmp_path):

@@ -25,7 +25,7 @@ TINY = [
     "--set", "train.replay_capacity=2000",
 ]  # fmt: skip
 RUN_FILES = ["recipe.resolved.yaml", "meta.json", "metrics.csv", "eval.csv", "learning_curve.png", "DONE"]
-EPISODE_KEYS = {"joint_angles", "foot_joint", "pelvis", "work_abs", "work_pos", "contacts", "reward", "action"}
+EPISODE_KEYS = {"joint_angles", "angles", "root", "work_abs", "work_pos", "contacts", "reward", "action"}
 
 
 def _png_ok(path: Path) -> None:
@@ -64,7 +64,7 @@ def test_run_directory_is_complete(runs: dict[str, Path], name: str) -> None:
     episodes = sorted((run / "episodes").glob("ep*.npz"))
     assert len(episodes) == 4
     ep = np.load(episodes[-1])
-    assert EPISODE_KEYS <= set(ep.files) and ep["joint_angles"].shape == (50, 6)
+    assert EPISODE_KEYS <= set(ep.files) and ep["joint_angles"].shape == (50, 8)
     assert float(rows[-1]["energy_kj"]) == pytest.approx(ep["work_abs"].sum() / 1000, rel=1e-5)
     latest = run / "checkpoints" / (run / "checkpoints" / "latest").read_text().strip()
     assert torch.load(latest / "state.pt", weights_only=False)["counters"]["env_step"] == 200
@@ -78,7 +78,7 @@ def test_eval_and_analyze(runs: dict[str, Path], tmp_path: Path, capsys: pytest.
         assert [(float(r["slope"]), int(r["episode"])) for r in summary] == [(-3, 0), (-3, 1), (0, 0), (0, 1)]
         for slope in ("slope-3", "slope+0"):
             ep = np.load(run / "eval" / slope / "ep000.npz")
-            assert ep["pelvis"].shape == (50, 3)
+            assert ep["root"].shape == (50, 3)
         assert (run / "eval" / "openloop.npz").is_file() and (run / "eval" / "frames_slope+0.npz").is_file()
     report = tmp_path / "report"
     assert main(["analyze", *map(str, runs.values()), "-o", str(report)]) == 0

@@ -29,11 +29,13 @@ def test_check_env_specs(name: str, obs: str) -> None:
         assert td["pixels"].shape == (3, 1, 64, 64) and td["pixels"].dtype == torch.uint8
         assert td["pixels"].float().std() > 5  # a real image, not a blank frame
     assert set(td["next", "reward_terms"].keys()) == {"forward_velocity", "pelvis_height"}
-    assert td["next", "diagnostics", "joint_angles"].shape == (3, 6)
+    assert td["next", "diagnostics", "joint_angles"].shape == (3, 8)  # hip, knee, ankle, toe of each leg
     assert td["next", "diagnostics", "work_abs"].shape == (3, 6)
     diag = td["next", "diagnostics"]
-    ankles = diag["joint_angles"][:, [2, 5]]
-    assert torch.allclose(diag["foot_angle"], ankles + diag["foot_joint"])
+    j = diag["joint_angles"]
+    # The paper's gait angles: hip, knee, and the foot angle = ankle + toe joint, right leg then left.
+    expected = torch.stack([j[:, 0], j[:, 1], j[:, 2] + j[:, 3], j[:, 4], j[:, 5], j[:, 6] + j[:, 7]], dim=1)
+    assert torch.allclose(diag["angles"], expected)
     env.close()
 
 
@@ -104,7 +106,7 @@ def test_slopes_start_standing_on_the_surface(angle: float) -> None:
     normal = np.array(sim.composed.terrain.normal())
     assert normal == pytest.approx([-math.sin(math.radians(angle)), 0, math.cos(math.radians(angle))])
     # Feet parallel to the slope, touching within a millimetre and not penetrating.
-    sole = sim.composed.sole_geoms["r"] + sim.composed.sole_geoms["l"]
+    sole = [m.geom(f"{g}_{side}").id for g in ("ankle", "toe") for side in "rl"]
     gaps = [mujoco.mj_geomDistance(m, d, g, m.geom("ground").id, 0.01, None) for g in sole]
     assert 0 <= min(gaps) < 1e-3
     assert max(gaps) < 1e-3  # flat on the slope: every sole capsule touches
@@ -118,7 +120,7 @@ def test_slopes_start_standing_on_the_surface(angle: float) -> None:
     # x is along the world horizontal, whatever the slope.
     assert tuple(m.jnt_axis[m.joint("pelvis_x").id]) == (1, 0, 0)
     step = sim.step(0)
-    assert step.diagnostics["pelvis"][0] == pytest.approx(d.qpos[m.jnt_qposadr[m.joint("pelvis_x").id]])
+    assert step.diagnostics["root"][0] == pytest.approx(d.qpos[m.jnt_qposadr[m.joint("pelvis_x").id]])
 
 
 def test_serial_and_parallel_envs() -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 from pydantic import Field
 
-from embody.components import SIDES, BuildContext, ComponentConfig
+from embody.components import SIDES, BuildContext, Component, ComponentConfig
 
 
 class ActuatorConfig(ComponentConfig):
@@ -25,7 +25,7 @@ class JointMotorConfig(ActuatorConfig):
     )
 
 
-class JointMotor:
+class JointMotor(Component):
     """One torque motor per side (gear 1: ctrl is the output-shaft torque)."""
 
     def __init__(self, name: str, config: JointMotorConfig) -> None:

@@ -15,7 +15,7 @@ import mujoco
 from pydantic import Field
 
 from embody.actuators.base import ActuatorConfig
-from embody.components import SIDES, BuildContext
+from embody.components import SIDES, BuildContext, Component
 
 
 class PneumaticSpringConfig(ActuatorConfig):
@@ -43,7 +43,7 @@ class PneumaticSpringConfig(ActuatorConfig):
     levels: list[float] = Field([400.0, 0.0, -400.0], min_length=1)
 
 
-class PneumaticSpring:
+class PneumaticSpring(Component):
     """Adds a piston, a wire and a cylinder force per side."""
 
     def __init__(self, name: str, config: PneumaticSpringConfig) -> None:
@@ -110,7 +110,7 @@ class PneumaticSpring:
             )
         return names
 
-    def calibrate(self, spec: mujoco.MjSpec, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    def after_compile(self, spec: mujoco.MjSpec, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """At the standing pose: make each wire tension-only beyond its current length plus `slack`."""
         for tendon in self.tendon_names():
             length = float(data.ten_length[model.tendon(tendon).id])

@@ -9,6 +9,8 @@ from pydantic import BaseModel, ConfigDict
 from tensordict import TensorDict
 from torch import Tensor
 
+from embody.agents.base import Agent
+
 
 class RandomConfig(BaseModel):
     """Random agent configuration (agent type ``random``); it has no hyperparameters."""
@@ -18,7 +20,7 @@ class RandomConfig(BaseModel):
     type: Literal["random"] = "random"
 
 
-class RandomAgent:
+class RandomAgent(Agent):
     """Draws each action uniformly from the ``n`` discrete actions, with torch's global RNG (so it is seeded)."""
 
     def __init__(self, action_spec: Any) -> None:

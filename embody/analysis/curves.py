@@ -13,8 +13,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from embody.analysis.slopes import BODY_COLOURS  # noqa: E402
-
 # World-model losses by what they measure, matched in TensorBoard tags that contain "loss": the trainer logs
 # `train/rec_loss`, `train/reward_loss`, `train/kl_loss`; the `loss/reconstruction` style matches too.
 WORLD_MODEL_LOSSES = {
@@ -68,11 +66,11 @@ def _band(ax: plt.Axes, curve: Curve, colour: str, label: str) -> None:
 
 
 def plot_learning_curves(panels: Mapping[str, Mapping[str, tuple[str, Curve]]]) -> Figure:
-    """One panel per speed (e.g. 'walking 1.5 m/s'), each mapping a group to (body, return curve)."""
+    """One panel per speed (e.g. 'walking 1.5 m/s'), each mapping a group to (colour, return curve)."""
     fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.6), squeeze=False)
     for ax, (title, groups) in zip(axes[0], panels.items(), strict=True):
-        for group, (body, curve) in groups.items():
-            _band(ax, curve, BODY_COLOURS.get(body, "tab:gray"), group)
+        for group, (colour, curve) in groups.items():
+            _band(ax, curve, colour, group)
         ax.set(title=title, xlabel="env steps", ylabel="episode return")
         ax.legend(fontsize=8)
     fig.tight_layout()
@@ -80,11 +78,11 @@ def plot_learning_curves(panels: Mapping[str, Mapping[str, tuple[str, Curve]]]) 
 
 
 def plot_losses(losses: Mapping[str, Mapping[str, tuple[str, Curve]]]) -> Figure:
-    """One panel per loss tag, each mapping a group to (body, loss curve over seeds)."""
+    """One panel per loss tag, each mapping a group to (colour, loss curve over seeds)."""
     fig, axes = plt.subplots(1, len(losses), figsize=(4.5 * len(losses), 3.4), squeeze=False)
     for ax, (tag, groups) in zip(axes[0], losses.items(), strict=True):
-        for group, (body, curve) in groups.items():
-            _band(ax, curve, BODY_COLOURS.get(body, "tab:gray"), group)
+        for group, (colour, curve) in groups.items():
+            _band(ax, curve, colour, group)
         # Losses fall over orders of magnitude; a log axis shows the late part of training too.
         if all((c.mean > 0).all() for _, c in groups.values()):
             ax.set_yscale("log")

@@ -46,7 +46,7 @@ class EnergyRow:
 
     group: str
     speed: float
-    body: str
+    body: str | None
     abs_kj: tuple[float, float]
     positive_kj: tuple[float, float]
     n_runs: int
@@ -60,7 +60,7 @@ def mean_sd(values: Sequence[float]) -> tuple[float, float]:
     return (float(arr.mean()), float(arr.std(ddof=1)) if arr.size > 1 else 0.0)
 
 
-def energy_row(group: str, speed: float, body: str, per_run: Sequence[EpisodeEnergy]) -> EnergyRow:
+def energy_row(group: str, speed: float, body: str | None, per_run: Sequence[EpisodeEnergy]) -> EnergyRow:
     """Summarise one energy value per run into mean ± sd."""
     return EnergyRow(
         group=group,
@@ -82,11 +82,11 @@ def energy_table_markdown(rows: Sequence[EnergyRow]) -> str:
     The ratio is given where a speed has exactly one passive and one torque group.
     """
     lines = [
-        "| group | v_d (m/s) | body | runs | Σ\\|P\\|dt (kJ) — compared with paper | positive work (kJ) "
+        "| group | v_d (m/s) | model | runs | Σ\\|P\\|dt (kJ) — compared with paper | positive work (kJ) "
         "| paper Σ (kJ) |",
         "|---|---|---|---|---|---|---|",
     ]
-    for row in sorted(rows, key=lambda r: (r.speed, r.body, r.group)):
+    for row in sorted(rows, key=lambda r: (r.speed, r.body or "~", r.group)):
         paper = PAPER_ENERGY_KJ.get(row.speed, {}).get(row.body)
         lines.append(
             f"| {row.group} | {row.speed:g} | {row.body} | {row.n_runs} | {_pm(row.abs_kj)} | {_pm(row.positive_kj)} "
@@ -95,7 +95,7 @@ def energy_table_markdown(rows: Sequence[EnergyRow]) -> str:
     for speed in sorted({r.speed for r in rows}):
         at_speed = [r for r in rows if r.speed == speed]
         by_body = {r.body: r for r in at_speed}
-        if sorted(r.body for r in at_speed) == ["passive", "torque"]:
+        if sorted(str(r.body) for r in at_speed) == ["passive", "torque"]:
             torque = by_body["torque"].abs_kj[0]
             ratio = f"{by_body['passive'].abs_kj[0] / torque:.2f}" if torque > 0 else "—"
             paper = PAPER_ENERGY_KJ.get(speed)

@@ -1,13 +1,13 @@
 """Gait: foot strikes, gait cycles and their period, stance phases, and joint angles per cycle.
 
 A gait cycle runs from one landing of the right foot to the next, as in the paper. Joint angles follow the human
-convention (hip flexion +, knee flexion +, ankle dorsiflexion +); the *foot angle* is ankle + foot (toe) joint,
-which the paper compares with the human ankle.
+convention (hip flexion +, knee flexion +, ankle dorsiflexion +); each body names the angles it compares with
+human data (the planar biped's foot angle, ankle + toe joint, stands for the human ankle, as in the paper).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import matplotlib
@@ -20,14 +20,7 @@ from matplotlib.figure import Figure  # noqa: E402
 # The paper's gait-cycle periods (s) of the passive model, keyed by target speed (m/s); humans: 0.9 and 0.7 s.
 PAPER_PERIOD_S: dict[float, float] = {1.5: 0.37, 2.5: 0.29}
 
-# Column order of `joint_angles` in the episode files.
-JOINTS = ("hip_r", "knee_r", "ankle_r", "hip_l", "knee_l", "ankle_l")
 CYCLE_POINTS = 101
-
-
-def foot_angle(ankle: np.ndarray, foot: np.ndarray) -> np.ndarray:
-    """The paper's foot angle: ankle joint angle plus foot (toe) joint angle, same units as the inputs."""
-    return np.asarray(ankle) + np.asarray(foot)
 
 
 def debounce(contact: np.ndarray, max_gap: int = 1) -> np.ndarray:
@@ -91,31 +84,24 @@ class JointProfile:
 
 
 def right_leg_profiles(
-    joint_angles: np.ndarray, foot_joint: np.ndarray, strikes: np.ndarray, n_strides: int = 5
+    angles: np.ndarray, names: Sequence[str], strikes: np.ndarray, n_strides: int = 5
 ) -> dict[str, JointProfile]:
-    """Right hip, knee and foot angle over the last `n_strides` complete cycles (steady state), in degrees.
+    """The body's named angles of the right leg over the last `n_strides` complete cycles, in degrees.
 
-    Returns an empty dict when there is no complete cycle.
+    `angles` is an episode's (T, 2·len(names)) `angles` diagnostic, right leg first, named as the body declares
+    them (in the human data's joint names). Returns an empty dict when there is no complete cycle.
     """
     cycles = list(zip(strikes[:-1], strikes[1:], strict=True))[-n_strides:]
     if not cycles:
         return {}
-    signals = {
-        "hip": joint_angles[:, 0],
-        "knee": joint_angles[:, 1],
-        "foot": foot_angle(joint_angles[:, 2], foot_joint[:, 0]),
-    }
     profiles = {}
-    for name, signal in signals.items():
+    for name, signal in zip(names, angles.T, strict=False):
         curves = np.degrees(np.stack([normalise_cycle(signal, s, e) for s, e in cycles]))
         sd = curves.std(axis=0, ddof=1) if len(cycles) > 1 else np.zeros(CYCLE_POINTS)
         profiles[name] = JointProfile(curves.mean(axis=0), sd, len(cycles))
     return profiles
 
 
-# Which human joint each robot curve is compared with; the foot angle stands in for the human ankle.
-HUMAN_JOINT = {"hip": "hip", "knee": "knee", "foot": "ankle"}
-_LABELS = {"hip": "hip (deg)", "knee": "knee (deg)", "foot": "foot angle (deg)"}
 
 
 def plot_gait(
@@ -129,9 +115,12 @@ def plot_gait(
 ) -> Figure:
     """Footprint diagram (R and L stance over the last `window_s` seconds) and right-leg joint profiles.
 
-    `human` maps a human joint name ('hip', 'knee', 'ankle') to (mean, sd) over 101 points, drawn in black.
+    `human` maps a human joint name (those of `profiles`) to (mean, sd) over 101 points, drawn in black.
     """
-    fig, axes = plt.subplots(1, 4, figsize=(14, 3.2), gridspec_kw={"width_ratios": [1.4, 1, 1, 1]})
+    names = list(profiles) or list(human or {})
+    ratios = [1.4] + [1] * len(names)
+    fig, axes = plt.subplots(1, 1 + len(names), figsize=(3.5 * len(ratios), 3.2), gridspec_kw={"width_ratios": ratios})
+    axes = np.atleast_1d(axes)
     t_end = contacts.shape[0] * dt
     t_start = max(0.0, t_end - window_s)
     for row, (foot, label) in enumerate([(0, "R"), (1, "L")]):
@@ -140,8 +129,8 @@ def plot_gait(
         axes[0].text(t_start, 1 - row, f"{label} ", ha="right", va="center")
     axes[0].set(xlim=(t_start, t_end), ylim=(-0.6, 1.6), yticks=[], xlabel="time (s)", title="footprints")
     pct = np.linspace(0, 100, CYCLE_POINTS)
-    for ax, name in zip(axes[1:], ("hip", "knee", "foot"), strict=True):
-        ref = (human or {}).get(HUMAN_JOINT[name])
+    for ax, name in zip(axes[1:], names, strict=True):
+        ref = (human or {}).get(name)
         if ref is not None:
             ax.plot(pct, ref[0], color="black", label="human")
             ax.fill_between(pct, ref[0] - ref[1], ref[0] + ref[1], color="black", alpha=0.15)
@@ -151,7 +140,7 @@ def plot_gait(
             ax.fill_between(pct, prof.mean_deg - prof.sd_deg, prof.mean_deg + prof.sd_deg, color=colour, alpha=0.25)
         if ref is None:
             ax.text(0.5, 0.04, "no human reference", transform=ax.transAxes, ha="center", fontsize=8)
-        ax.set(xlabel="gait cycle (%)", ylabel=_LABELS[name], xlim=(0, 100))
+        ax.set(xlabel="gait cycle (%)", ylabel=f"{name} (deg)", xlim=(0, 100))
         ax.legend(fontsize=7, loc="upper right")
     fig.suptitle(title)
     fig.tight_layout()

@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from embody.analysis import curves, energy, gait, human, limit_cycles, media, slopes  # noqa: E402
+from embody.analysis import curves, energy, gait, human, limit_cycles, media, slopes, style  # noqa: E402
 from embody.analysis.rundata import Run, find_runs, load_npz, read_losses  # noqa: E402
 
 FINAL_EPISODES = 3  # episodes at each end of training for the recurrence rate and the metrics.csv energy
@@ -50,8 +50,9 @@ def _speed_title(speed: float) -> str:
 class _Report:
     """Accumulates Markdown sections and figure files for one report directory."""
 
-    def __init__(self, out_dir: Path) -> None:
+    def __init__(self, out_dir: Path, colours: dict[str, str]) -> None:
         self.out = out_dir
+        self.colours = colours
         self.md: list[str] = []
         self.missing: list[str] = []
 
@@ -72,7 +73,7 @@ def _typical_episode(run: Run) -> dict[str, np.ndarray] | None:
     files = run.episode_files()
     candidates += [load_npz(files[-1])] if files else []
     for ep in candidates:
-        if {"joint_angles", "foot_joint", "contacts"} <= ep.keys():
+        if {"joint_angles", "angles", "contacts"} <= ep.keys():
             return ep
     return None
 
@@ -92,7 +93,7 @@ def _learning_curves(rep: _Report, groups: dict[str, list[Run]]) -> None:
     for name, runs in groups.items():
         series = [(r.metrics["env_step"], r.metrics["return"]) for r in runs if len(r.metrics.get("return", []))]
         if series:
-            panels.setdefault(_speed_title(runs[0].speed), {})[name] = (runs[0].body, curves.seed_band(series))
+            panels.setdefault(_speed_title(runs[0].speed), {})[name] = (rep.colours[name], curves.seed_band(series))
         else:
             rep.missing.append(f"{name}: metrics.csv has no episodes, no learning curve")
     rep.section("Learning curves", "Episode return against env steps, mean ± sd over seeds (paper Fig. 3).")
@@ -113,7 +114,7 @@ def _world_model(rep: _Report, groups: dict[str, list[Run]]) -> None:
         tags = sorted({t for lr in per_run for t in lr if curves.world_model_loss(t)})
         for tag in tags:
             band = curves.seed_band([lr[tag] for lr in per_run if tag in lr])
-            losses.setdefault(tag, {})[name] = (runs[0].body, band)
+            losses.setdefault(tag, {})[name] = (rep.colours[name], band)
         found = {curves.world_model_loss(t) for t in tags}
         absent = [k for k in EXPECTED_LOSSES if k not in found]
         if absent:
@@ -150,7 +151,7 @@ def _limit_cycles(rep: _Report, groups: dict[str, list[Run]]) -> None:
         if any(len(r.episode_files()) < 2 * FINAL_EPISODES for r in runs):
             rep.missing.append(f"{name}: fewer than {2 * FINAL_EPISODES} saved episodes in a run, so its first and "
                                "final episodes overlap in the recurrence table")
-        rows.append([name, runs[0].body, len(runs), _pm(first, ".3f"), _pm(final, ".3f")])
+        rows.append([name, runs[0].label, len(runs), _pm(first, ".3f"), _pm(final, ".3f")])
         run = runs[0]
         files = run.episode_files()
         chosen = [files[i] for i in media.evenly_spaced(len(files), UMAP_EPISODES)]
@@ -162,14 +163,14 @@ def _limit_cycles(rep: _Report, groups: dict[str, list[Run]]) -> None:
             panels[f"{name} ({run.path.name})"] = limit_cycles.project_episodes(joints, steps)
     rep.section(
         "Limit cycles",
-        "UMAP projection of the 6 joint angles of episodes saved across training, coloured by training progress "
+        "UMAP projection of the body's joint angles of episodes saved across training, coloured by training progress "
         "(paper Fig. 4; one seed per group). Recurrence rate: fraction of state pairs at least 20 steps (1 s) "
-        "apart that lie within ε = 0.4·√6 after z-scoring each joint, per episode, mean ± sd over the first and "
+        "apart that lie within ε = 0.4·√n (n joints) after z-scoring each joint, per episode, mean ± sd over the first and "
         "the last "
         f"{FINAL_EPISODES} saved episodes of every seed. Higher = more periodic; a robot standing still scores 1.",
     )
     if rows:
-        rep.md.append(_table(["group", "body", "runs", "recurrence, first episodes", "recurrence, final episodes"], rows))
+        rep.md.append(_table(["group", "model", "runs", "recurrence, first episodes", "recurrence, final episodes"], rows))
     if panels:
         rep.save(limit_cycles.plot_limit_cycles(panels), "limit_cycles.png", "Trajectories across training (UMAP)")
 
@@ -186,13 +187,13 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
     for name, runs in groups.items():
         typical = [(r, ep) for r in runs if (ep := _typical_episode(r)) is not None]
         if not typical:
-            rep.missing.append(f"{name}: no episode with joint_angles, foot_joint and contacts, no gait analysis")
+            rep.missing.append(f"{name}: no episode with joint_angles, angles and contacts, no gait analysis")
             continue
         periods = [gait.gait_period(gait.foot_strikes(ep["contacts"][:, 0]), r.episode_dt(ep)) for r, ep in typical]
         paper = gait.PAPER_PERIOD_S.get(runs[0].speed) if runs[0].body == "passive" else None
         # Cycles and distance show whether the "gait" is walking at all: a fallen robot's contacts flicker too.
-        walked = [slopes.distance(ep["pelvis"]) for _, ep in typical if "pelvis" in ep]
-        rows.append([name, runs[0].body, f"{runs[0].speed:g}", len(periods), _pm([p.mean_s for p in periods], ".3f"),
+        walked = [slopes.distance(ep["root"]) for _, ep in typical if "root" in ep]
+        rows.append([name, runs[0].label, f"{runs[0].speed:g}", len(periods), _pm([p.mean_s for p in periods], ".3f"),
                      _pm([p.n_cycles for p in periods], ".1f"), _pm(walked, ".1f"), f"{paper:g}" if paper else "—"])
         ref = _human_reference(runs[0].speed, user)
         for joint in human.HUMAN_JOINTS:
@@ -200,14 +201,13 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
             ref_rows.append([name, human.gait_of_speed(runs[0].speed), joint, source])
         run, ep = typical[0]
         dt = run.episode_dt(ep)
-        profiles = gait.right_leg_profiles(ep["joint_angles"], ep["foot_joint"], gait.foot_strikes(ep["contacts"][:, 0]))
+        profiles = gait.right_leg_profiles(ep["angles"], run.angle_names, gait.foot_strikes(ep["contacts"][:, 0]))
         if not profiles:
             rep.missing.append(f"{name}: fewer than two right-foot strikes in {run.path.name}, no joint curves")
-        colour = slopes.BODY_COLOURS.get(run.body, "tab:gray")
-        fig = gait.plot_gait(ep["contacts"], dt, profiles, ref.curves, colour, f"{name} ({run.path.name})")
+        fig = gait.plot_gait(ep["contacts"], dt, profiles, ref.curves, rep.colours[name], f"{name} ({run.path.name})")
         rep.save(fig, f"gait_{_slug(name)}.png", f"{name}: footprints and right-leg joint angles vs human (black)")
     if rows:
-        headers = ["group", "body", "v_d (m/s)", "runs", "period (s)", "cycles", "distance (m)", "paper (s)"]
+        headers = ["group", "model", "v_d (m/s)", "runs", "period (s)", "cycles", "distance (m)", "paper (s)"]
         rep.md.append(_table(headers, rows))
         rep.md.append("Paper periods are for the passive model; humans: 0.9 s walking, 0.7 s running.\n")
     if ref_rows:
@@ -257,29 +257,29 @@ def _slopes(rep: _Report, groups: dict[str, list[Run]]) -> None:
     by_speed: dict[float, dict[str, list[Run]]] = {}
     for name, runs in groups.items():
         by_speed.setdefault(runs[0].speed, {})[name] = runs
-    distances: dict[tuple[str, str, int], list[float]] = {}
+    distances: dict[tuple[str, str, float], list[float]] = {}
     for speed, speed_groups in by_speed.items():
-        bands: dict[tuple[str, int], slopes.Band] = {}
-        bodies = {}
+        bands: dict[tuple[str, float], slopes.Band] = {}
+        shown = {}
         for name, runs in speed_groups.items():
-            traces: dict[int, list[np.ndarray]] = {}
+            traces: dict[float, list[np.ndarray]] = {}
             dt = runs[0].dt
             for run in runs:
                 for angle, files in run.eval_slopes().items():
-                    eps = [e for e in map(load_npz, files) if "pelvis" in e]
+                    eps = [e for e in map(load_npz, files) if "root" in e]
                     if not eps:
                         continue
                     dt = run.episode_dt(eps[0])
-                    traces.setdefault(angle, []).append(slopes.x_band([slopes.progress_x(e["pelvis"]) for e in eps], dt).mean)
-                    distances.setdefault((name, run.body, angle), []).append(
-                        float(np.mean([slopes.distance(e["pelvis"]) for e in eps])))
+                    traces.setdefault(angle, []).append(slopes.x_band([slopes.progress_x(e["root"]) for e in eps], dt).mean)
+                    distances.setdefault((name, run.label, angle), []).append(
+                        float(np.mean([slopes.distance(e["root"]) for e in eps])))
             if not traces:
                 rep.missing.append(f"{name}: no eval/slope*/ episodes, no slope analysis")
                 continue
-            bodies[name] = runs[0].body
+            shown[name] = rep.colours[name]
             bands.update({(name, angle): slopes.x_band(tr, dt) for angle, tr in traces.items()})
         if bands:
-            fig = slopes.plot_slopes(bands, bodies, _speed_title(speed))
+            fig = slopes.plot_slopes(bands, shown, _speed_title(speed))
             rep.save(fig, f"slopes_{speed:g}.png", f"Pelvis x on slopes, {_speed_title(speed)}")
     if distances:
         rep.md.append(slopes.distance_table_markdown(distances))
@@ -346,14 +346,14 @@ def write_report(run_dirs: Sequence[str | Path], out_dir: str | Path, human_refe
     """
     runs = find_runs([Path(p) for p in run_dirs])
     groups: dict[str, list[Run]] = {}
-    for run in sorted(runs, key=lambda r: (r.speed, r.body, r.name, r.path.name)):
+    for run in sorted(runs, key=lambda r: (r.speed, r.body or "~", r.name, r.path.name)):
         groups.setdefault(run.name, []).append(run)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    rep = _Report(out)
+    rep = _Report(out, style.group_colours([(n, rs[0].body) for n, rs in groups.items()]))
     rep.md.append("# embody report\n")
-    rep.md.append(_table(["group", "body", "v_d (m/s)", "runs"],
-                         [[n, rs[0].body, f"{rs[0].speed:g}", ", ".join(r.path.name for r in rs)] for n, rs in groups.items()]) + "\n")
+    rep.md.append(_table(["group", "model", "v_d (m/s)", "runs"],
+                         [[n, rs[0].label, f"{rs[0].speed:g}", ", ".join(r.path.name for r in rs)] for n, rs in groups.items()]) + "\n")
     # The order of the paper's Results (Figs. 3–8), then what the world model learned.
     _learning_curves(rep, groups)
     _limit_cycles(rep, groups)

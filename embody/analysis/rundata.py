@@ -17,33 +17,20 @@ import numpy as np
 import yaml
 
 from embody.errors import RunError
+from embody.rundir import RunDir
 
+PAPER_PRESET = re.compile(r"(passive|torque)_(walk|run)(_state)?")
 RECIPE_FILE = "recipe.resolved.yaml"
 METRICS_FILE = "metrics.csv"
 
 
-def _walk(node: Any) -> Iterable[Any]:
-    """Every dict and list nested in a parsed YAML document, depth first."""
-    yield node
-    children = node.values() if isinstance(node, dict) else node if isinstance(node, list) else []
-    for child in children:
-        yield from _walk(child)
+def paper_model(recipe: dict[str, Any]) -> str | None:
+    """'passive' or 'torque' for a run of one of the paper's four presets (or its state variant), else None.
 
-
-def body_kind(recipe: dict[str, Any]) -> str:
-    """'torque' if any actuator in the recipe has `type: servo`, else 'passive'.
-
-    Falls back to a 'passive'/'torque' word in the recipe name when the recipe lists no actuators.
+    Runs are grouped by recipe name; only the paper's own presets are compared with the paper's numbers.
     """
-    actuators = [n["actuators"] for n in _walk(recipe) if isinstance(n, dict) and "actuators" in n]
-    types = [n.get("type") for a in actuators for n in _walk(a) if isinstance(n, dict)]
-    if types:
-        return "torque" if "servo" in types else "passive"
-    words = re.split(r"[^a-z]+", str(recipe.get("name", "")).lower())
-    for kind in ("passive", "torque"):
-        if kind in words:
-            return kind
-    raise RunError(f"recipe '{recipe.get('name')}' has no actuators and no passive/torque word in its name")
+    match = PAPER_PRESET.fullmatch(str(recipe.get("name", "")))
+    return match.group(1) if match else None
 
 
 def target_speed(recipe: dict[str, Any]) -> float:
@@ -99,9 +86,25 @@ class Run:
         return str(self.recipe.get("name") or self.path.parent.name)
 
     @cached_property
-    def body(self) -> str:
-        """'passive' or 'torque'."""
-        return body_kind(self.recipe)
+    def body(self) -> str | None:
+        """The paper model this run reproduces ('passive' or 'torque'), None for any other recipe."""
+        return paper_model(self.recipe)
+
+    @property
+    def label(self) -> str:
+        """What the report's model column shows: the paper model, or a dash for any other recipe."""
+        return self.body or "—"
+
+    @cached_property
+    def angle_names(self) -> tuple[str, ...]:
+        """The names of the body's gait angles (its declared contract), read by building the body alone."""
+        import mujoco
+
+        from embody.recipe import load
+        from embody.registry import registry
+
+        config = load(self.path / RECIPE_FILE).body
+        return tuple(registry().get("body", config.type).factory(config).build(mujoco.MjSpec()).angles)
 
     @cached_property
     def speed(self) -> float:
@@ -124,7 +127,7 @@ class Run:
 
     def episode_files(self) -> list[Path]:
         """Saved training episodes in order."""
-        return sorted((self.path / "episodes").glob("ep*.npz"))
+        return RunDir(self.path).episode_files()
 
     def episode_env_step(self, path: Path, episode: dict[str, np.ndarray]) -> float:
         """Env step of a saved episode: its own `env_step`, else metrics.csv's row of that episode index."""
@@ -134,15 +137,9 @@ class Run:
         rows = np.flatnonzero(self.metrics.get("episode", np.array([])) == index)
         return float(self.metrics["env_step"][rows[0]]) if rows.size else float(index)
 
-    def eval_slopes(self) -> dict[int, list[Path]]:
-        """eval/slope{±d}/ep*.npz files by slope angle in degrees."""
-        slopes = {}
-        for folder in sorted((self.path / "eval").glob("slope*")):
-            match = re.fullmatch(r"slope([+-]?\d+)", folder.name)
-            files = sorted(folder.glob("ep*.npz"))
-            if match and folder.is_dir() and files:
-                slopes[int(match.group(1))] = files
-        return slopes
+    def eval_slopes(self) -> dict[float, list[Path]]:
+        """Evaluation episode files by slope angle in degrees."""
+        return RunDir(self.path).eval_slopes()
 
 
 def load_run(path: Path) -> Run:
@@ -177,5 +174,5 @@ def find_runs(paths: Iterable[Path]) -> list[Run]:
         runs.extend(load_run(p) for p in inner)
     unique = list({run.path.resolve(): run for run in runs}.values())  # a run named twice counts once
     for run in unique:
-        _ = run.body, run.speed  # fail early, with the run's name, on a recipe we cannot classify
+        _ = run.speed  # fail early, with the run's name, on a recipe we cannot classify
     return unique

@@ -1,4 +1,4 @@
-"""Robustness on slopes: pelvis x over time on each slope against level ground, and distance statistics.
+"""Robustness on slopes: root (pelvis) x over time on each slope against level ground, and distance statistics.
 
 The paper's Fig. 8: policies trained on level ground run unchanged on slopes of −5, −3 and +3 deg; lines and
 shaded areas are the mean and sd over the 10 trials; passive red, torque blue, slopes solid, level dashed.
@@ -18,18 +18,16 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from embody.analysis.energy import mean_sd  # noqa: E402
 
-BODY_COLOURS = {"passive": "tab:red", "torque": "tab:blue"}
 
-
-def progress_x(pelvis: np.ndarray) -> np.ndarray:
-    """Pelvis x relative to its start, from a (T, 3) [x, z, xdot] pelvis array."""
-    x = np.asarray(pelvis)[:, 0]
+def progress_x(root: np.ndarray) -> np.ndarray:
+    """Root x relative to its start, from a (T, 3) [x, z, xdot] root array."""
+    x = np.asarray(root)[:, 0]
     return x - x[0]
 
 
-def distance(pelvis: np.ndarray) -> float:
+def distance(root: np.ndarray) -> float:
     """Distance travelled forward over the episode (negative when the robot went backward)."""
-    return float(progress_x(pelvis)[-1])
+    return float(progress_x(root)[-1])
 
 
 @dataclass(frozen=True)
@@ -55,37 +53,35 @@ def x_band(traces: Sequence[np.ndarray], dt: float) -> Band:
     return Band(np.arange(length) * dt, padded.mean(axis=0), sd, len(traces))
 
 
-def plot_slopes(bands: Mapping[tuple[str, int], Band], bodies: Mapping[str, str], title: str = "") -> Figure:
+def plot_slopes(bands: Mapping[tuple[str, float], Band], colours: Mapping[str, str], title: str = "") -> Figure:
     """One panel per non-level slope: each group's slope band (solid) against its level band (dashed).
 
-    `bands` maps (group, slope in deg) to a band, slope 0 being level ground; `bodies` maps a group to its body
-    kind, which picks the colour.
+    `bands` maps (group, slope in deg) to a band, slope 0 being level ground; `colours` maps a group to its colour.
     """
     slopes = sorted({s for _, s in bands if s != 0}) or [0]
     fig, axes = plt.subplots(1, len(slopes), figsize=(4.2 * len(slopes), 3.4), squeeze=False, sharey=True)
     for ax, slope in zip(axes[0], slopes, strict=True):
         styles = [(slope, "-")] if slope == 0 else [(slope, "-"), (0, "--")]
-        for group, body in bodies.items():
-            colour = BODY_COLOURS.get(body, "tab:gray")
+        for group, colour in colours.items():
             for angle, style in styles:
                 band = bands.get((group, angle))
                 if band is None:
                     continue
-                label = f"{group}, {'level' if angle == 0 else f'{angle:+d}°'} (n={band.n})"
+                label = f"{group}, {'level' if angle == 0 else f'{angle:+g}°'} (n={band.n})"
                 ax.plot(band.t, band.mean, style, color=colour, label=label)
                 ax.fill_between(band.t, band.mean - band.sd, band.mean + band.sd, color=colour, alpha=0.15)
-        ax.set(title=f"slope {slope:+d}°", xlabel="time (s)")
+        ax.set(title=f"slope {slope:+g}°", xlabel="time (s)")
         ax.legend(fontsize=7, loc="upper left")
-    axes[0][0].set_ylabel("pelvis x (m)")
+    axes[0][0].set_ylabel("root x (m)")
     fig.suptitle(title)
     fig.tight_layout()
     return fig
 
 
-def distance_table_markdown(distances: Mapping[tuple[str, str, int], Sequence[float]]) -> str:
-    """Markdown table of distance mean ± sd per (group, body, slope), one distance per trial."""
-    lines = ["| group | body | slope (deg) | trials | distance (m) |", "|---|---|---|---|---|"]
+def distance_table_markdown(distances: Mapping[tuple[str, str, float], Sequence[float]]) -> str:
+    """Markdown table of distance mean ± sd per (group, model, slope), one distance per trial."""
+    lines = ["| group | model | slope (deg) | trials | distance (m) |", "|---|---|---|---|---|"]
     for (group, body, slope), values in sorted(distances.items()):
         mean, sd = mean_sd(values)
-        lines.append(f"| {group} | {body} | {slope:+d} | {len(values)} | {mean:.2f} ± {sd:.2f} |")
+        lines.append(f"| {group} | {body} | {slope:+g} | {len(values)} | {mean:.2f} ± {sd:.2f} |")
     return "\n".join(lines)

@@ -14,7 +14,7 @@ def episode_summary(episode: Mapping[str, np.ndarray]) -> dict[str, float]:
     """distance (m), energy_kj (Σ|P|dt), positive_work_kj and return of an episode in the run-dir format."""
     energy = energy_from_work(episode["work_abs"], episode["work_pos"])
     return {
-        "distance": distance(episode["pelvis"]),
+        "distance": distance(episode["root"]),
         "energy_kj": energy.abs_kj,
         "positive_work_kj": energy.positive_kj,
         "return": float(np.sum(episode["reward"])),

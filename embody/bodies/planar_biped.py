@@ -12,12 +12,13 @@ import mujoco
 import numpy as np
 from pydantic import Field
 
-from embody.components import SIDES, ComponentConfig, Mounts
+from embody.components import SIDES, Body, BodyParts, ComponentConfig, Mounts
 
 # Geom groups: bodies collide with the ground (contype 1) but never with each other (contype 2 & conaffinity 1).
 BODY_CONTYPE, BODY_CONAFFINITY = 2, 1
 FLEX = [0.0, -1.0, 0.0]  # rotation axis for which + is flexion / dorsiflexion with the foot pointing along +x
 KNEE_FLEX = [0.0, 1.0, 0.0]
+JOINTS = ("hip", "knee", "ankle", "foot")  # per side, in the order of the diagnostics' joint angles
 
 
 class Segment(ComponentConfig):
@@ -59,8 +60,8 @@ def _inertial(body: mujoco.MjsBody, seg: Segment, com: list[float]) -> None:
     body.inertia = [seg.inertia, seg.inertia, 0.1 * seg.inertia]
 
 
-class PlanarBiped:
-    """Builds the pelvis and both legs into the spec and returns their mounts."""
+class PlanarBiped(Body):
+    """Builds the pelvis and both legs into the spec and declares their parts."""
 
     def __init__(self, config: PlanarBipedConfig) -> None:
         self.config = config
@@ -70,7 +71,7 @@ class PlanarBiped:
         c = self.config
         return c.femur.length + c.tibia.length + c.radius
 
-    def build(self, spec: mujoco.MjSpec) -> Mounts:
+    def build(self, spec: mujoco.MjSpec) -> BodyParts:
         """Add the body to `spec.worldbody`; pelvis position is set by the terrain later."""
         c = self.config
         pelvis = spec.worldbody.add_body(name="pelvis", pos=[0, 0, self.standing_height()])
@@ -92,7 +93,22 @@ class PlanarBiped:
         mounts = Mounts()
         for side in SIDES:
             mounts.sides[side] = self._leg(spec, pelvis, side)
-        return mounts
+        return BodyParts(
+            root="pelvis",
+            root_x="pelvis_x",
+            root_z="pelvis_z",
+            joints=JOINTS,
+            # The paper compares its foot angle (ankle + toe joint) with the human ankle.
+            angles={"hip": ("hip",), "knee": ("knee",), "ankle": ("ankle", "foot")},
+            feet={side: (f"ankle_{side}", f"toe_{side}") for side in SIDES},
+            mounts=mounts,
+            standing_height=self.standing_height(),
+        )
+
+    def standing_pose(self, model: mujoco.MjModel, qpos: np.ndarray, slope: float) -> None:
+        """Straight legs with the feet parallel to the slope: an ascending slope dorsiflexes the ankle."""
+        for side in SIDES:
+            qpos[model.jnt_qposadr[model.joint(f"ankle_{side}").id]] = slope
 
     def _joint(self, body: mujoco.MjsBody, name: str, kind: str, axis: list[float]) -> None:
         lo, hi = np.deg2rad(self.config.joint_range_deg[kind])
@@ -174,9 +190,8 @@ class PlanarBiped:
                 rgba=[0.9, 0.9, 0.2, 0.3],
             )
             mounts[mount] = name
-        for kind in ("hip", "knee", "ankle", "foot"):
+        for kind in JOINTS:
             mounts[kind] = f"{kind}_{side}"
-        mounts["sole"] = f"ankle_{side} toe_{side}"  # the geoms whose ground contact counts as foot contact
         return mounts
 
 

@@ -25,14 +25,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Check the run dir, then evaluate."""
     from embody.evaluate import evaluate
+    from embody.rundir import RunDir
 
-    if (
-        not (args.run_dir / "recipe.resolved.yaml").is_file()
-        or not (args.run_dir / "checkpoints" / "latest").is_file()
-    ):
-        raise UserError(
-            f"{args.run_dir}: not a run directory with a checkpoint (expected recipe.resolved.yaml and checkpoints/)"
-        )
+    run_dir = RunDir(args.run_dir)
+    if not run_dir.is_run() or not (run_dir.checkpoints / "latest").is_file():
+        raise UserError(f"{args.run_dir}: not a run directory with a checkpoint "
+                        f"(expected {run_dir.recipe.name} and {run_dir.checkpoints.name}/)")  # fmt: skip
     if args.episodes < 1:
         raise UserError(f"--episodes must be at least 1, got {args.episodes}")
     out = evaluate(args.run_dir, args.slopes, args.episodes, args.video, args.device, args.seed)

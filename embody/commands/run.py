@@ -8,11 +8,11 @@ saves a checkpoint first. Full scale on a GPU is `--device cuda --size paper`.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import torch
 
 from embody.commands.common import add_recipe_arguments
+from embody.errors import UserError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,8 +30,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def resolve_device(name: str) -> str:
     """``auto`` → cuda if available, else cpu; ``cuda`` without a GPU is a user error."""
-    from embody.errors import UserError
-
     if name == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
     if name == "cuda" and not torch.cuda.is_available():
@@ -42,6 +40,7 @@ def resolve_device(name: str) -> str:
 def run(args: argparse.Namespace) -> int:
     """Load the recipe, apply the flags, and train (or resume) its run directory."""
     from embody import recipe as recipes
+    from embody import rundir
     from embody.envs.torchrl import make_env
     from embody.train import train
 
@@ -54,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
         overrides.append(f"train.seed={args.seed}")
     recipe = recipes.load(args.recipe, overrides)
     device = resolve_device(args.device)
-    run_dir = Path(args.out) / recipe.name / f"seed{recipe.train.seed}"
+    run_dir = rundir.make(args.out, recipe.name, recipe.train.seed).path
 
     def env_factory():  # the physics runs on the CPU whatever the learner's device
         return make_env(recipe, device="cpu")

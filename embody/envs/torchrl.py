@@ -15,10 +15,9 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, OneHot, Unbounded
 from torchrl.envs import EnvBase
 
+from embody.envs.keys import observation_key
 from embody.recipe import load
 from embody.sim.simulation import Simulation
-
-DIAGNOSTICS = {"joint_angles": 6, "foot_joint": 2, "foot_angle": 2, "pelvis": 3}
 
 
 class EmbodyEnv(EnvBase):
@@ -35,18 +34,15 @@ class EmbodyEnv(EnvBase):
             self.set_seed(seed)
 
     def _make_specs(self) -> None:
-        sim, nu = self.sim, self.sim.model.nu
+        sim = self.sim
         shape = sim.observation_shape()
         if sim.recipe.observation.type == "pixels":
             obs = {"pixels": Bounded(0, 255, shape=shape, dtype=torch.uint8)}
         else:
             obs = {"observation": Unbounded(shape=shape, dtype=torch.float32)}
-        diag = {k: Unbounded(shape=(n,), dtype=torch.float64) for k, n in DIAGNOSTICS.items()}
-        diag.update(
-            work_abs=Unbounded(shape=(nu,), dtype=torch.float64),
-            work_pos=Unbounded(shape=(nu,), dtype=torch.float64),
-            contacts=Categorical(2, shape=(2,), dtype=torch.bool),
-        )
+        shapes = sim.diagnostic_shapes()
+        diag = {k: Unbounded(shape=(n,), dtype=torch.float64) for k, n in shapes.items()}
+        diag["contacts"] = Categorical(2, shape=(shapes["contacts"],), dtype=torch.bool)
         terms = {t.name: Unbounded(shape=(1,), dtype=torch.float32) for t in sim.composed.rewards}
         self.observation_spec = Composite(
             **obs, diagnostics=Composite(**diag), reward_terms=Composite(**terms)
@@ -55,12 +51,12 @@ class EmbodyEnv(EnvBase):
         self.reward_spec = Unbounded(shape=(1,), dtype=torch.float32)
         flag = Categorical(2, shape=(1,), dtype=torch.bool)
         self.done_spec = Composite(done=flag, terminated=flag.clone(), truncated=flag.clone())
-        self._obs_key = next(iter(obs))
+        self._obs_key = observation_key(self.observation_spec)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         obs = self.sim.reset()
-        zeros = {k: np.zeros(s.shape) for k, s in self.observation_spec["diagnostics"].items()}
-        zeros["contacts"] = np.zeros(2, dtype=bool)
+        diag_spec = self.observation_spec["diagnostics"]
+        zeros = {k: np.zeros(s.shape, dtype=bool if k == "contacts" else float) for k, s in diag_spec.items()}
         terms = {t.name: 0.0 for t in self.sim.composed.rewards}
         return self._pack(obs, zeros, terms, done=False, terminated=False, truncated=False)
 

@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import Field
 
-from embody.components import SIDES, BuildContext, ComponentConfig
+from embody.components import SIDES, BuildContext, Component, ComponentConfig
 
 
 class JointSpringConfig(ComponentConfig):
@@ -19,7 +19,7 @@ class JointSpringConfig(ComponentConfig):
     rest: float = Field(0.0, description="spring reference angle [rad]")
 
 
-class JointSpring:
+class JointSpring(Component):
     """Adds stiffness and damping to the mount joint on each side."""
 
     def __init__(self, name: str, config: JointSpringConfig) -> None:

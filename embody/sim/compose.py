@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 from pydantic import BaseModel
 
-from embody.components import SIDES, BuildContext, Mounts
+from embody.components import SIDES, Body, BodyParts, BuildContext, Component, Terrain
 from embody.recipe import CameraConfig
 from embody.registry import registry
 from embody.rewards.base import RewardTerm
@@ -28,10 +28,9 @@ class Composed:
     model: mujoco.MjModel
     actions: ActionTable
     rewards: list[RewardTerm]
-    terrain: Any
-    mounts: Mounts
-    camera_height: float
-    sole_geoms: dict[str, list[int]] = field(default_factory=dict)
+    terrain: Terrain
+    parts: BodyParts
+    components: list[Component] = field(default_factory=list)
 
 
 def _scene(spec: mujoco.MjSpec, physics_dt: float) -> None:
@@ -86,75 +85,68 @@ def _quat_from_axes(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> list[float]:
     return quat.tolist()
 
 
-def _build_components(recipe: BaseModel, spec: mujoco.MjSpec) -> tuple[Any, Any, Mounts, list, list]:
+@dataclass
+class _Parts:
+    body: Body
+    terrain: Terrain
+    parts: BodyParts
+    actuators: list[tuple[str, Any, Component, list[str]]]
+    passive: list[Component]
+    rewards: list[RewardTerm]
+
+
+def _build_components(recipe: BaseModel, spec: mujoco.MjSpec) -> _Parts:
     reg = registry()
     body = reg.get("body", recipe.body.type).factory(recipe.body)
-    mounts = body.build(spec)
+    parts = body.build(spec)
     terrain = reg.get("terrain", recipe.terrain.type).factory(recipe.terrain)
     terrain.build(spec)
-    ctx = BuildContext(spec, mounts)
+    ctx = BuildContext(spec, parts.mounts)
     actuators = []
     for name, cfg in recipe.actuators.items():
         component = reg.get("actuator", cfg.type).factory(name, cfg)
         actuators.append((name, cfg, component, component.build(ctx)))
+    passive = []
     for name, cfg in recipe.passive.items():
-        reg.get("passive", cfg.type).factory(name, cfg).build(ctx)
+        passive.append(reg.get("passive", cfg.type).factory(name, cfg))
+        passive[-1].build(ctx)
     rewards = [reg.get("reward", cfg.type).factory(name, cfg) for name, cfg in recipe.rewards.items()]
-    return body, terrain, mounts, actuators, rewards
+    return _Parts(body, terrain, parts, actuators, passive, rewards)
 
 
-def _sole_clearance(
-    model: mujoco.MjModel, data: mujoco.MjData, geoms: list[int], normal: np.ndarray, terrain: Any
-) -> float:
-    """Smallest distance from the sole capsules to the ground plane (negative: penetration)."""
-    lowest = math.inf
-    for g in geoms:
-        axis = data.geom_xmat[g].reshape(3, 3)[:, 2]
-        half, radius = model.geom_size[g][1], model.geom_size[g][0]
-        for end in (data.geom_xpos[g] + half * axis, data.geom_xpos[g] - half * axis):
-            surface = np.array([end[0], end[1], terrain.height(end[0])])
-            lowest = min(lowest, float(np.dot(end - surface, normal)) - radius)
-    return lowest
-
-
-def _stand(model: mujoco.MjModel, terrain: Any, mounts: Mounts, sole: list[int]) -> np.ndarray:
-    """Standing pose: straight legs, feet parallel to the slope, soles just touching the ground."""
+def _stand(model: mujoco.MjModel, body: Body, terrain: Terrain, parts: BodyParts) -> np.ndarray:
+    """The body's standing pose for the terrain's slope, lowered along z until its feet just touch the ground."""
     data = mujoco.MjData(model)
     normal = np.asarray(terrain.normal())
-    slope = math.atan2(-normal[0], normal[2])
-    for side in SIDES:
-        ankle = model.joint(mounts.get(side, "ankle")).id
-        data.qpos[model.jnt_qposadr[ankle]] = slope  # an ascending slope dorsiflexes the ankle
+    body.standing_pose(model, data.qpos, math.atan2(-normal[0], normal[2]))
     mujoco.mj_kinematics(model, data)
-    zid = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "pelvis_z")]
-    data.qpos[zid] -= _sole_clearance(model, data, sole, normal, terrain) / normal[2] - 1e-4
+    ground = model.geom(terrain.ground).id
+    feet = [model.geom(g).id for side in SIDES for g in parts.feet[side]]
+    gap = min(mujoco.mj_geomDistance(model, data, g, ground, 10.0, None) for g in feet)
+    data.qpos[model.jnt_qposadr[model.joint(parts.root_z).id]] -= gap / normal[2] - 1e-4
     return data.qpos.copy()
 
 
 def build(recipe: BaseModel) -> Composed:
-    """Build and compile the recipe's model; pneumatic wires get their rest length on the standing pose."""
+    """Build and compile the recipe's model; components see it at the standing pose before the final compile."""
     spec = mujoco.MjSpec()
     spec.modelname = recipe.name
     _scene(spec, recipe.control.physics_dt)
-    body, terrain, mounts, actuators, rewards = _build_components(recipe, spec)
-    _camera(spec, recipe.camera, body.standing_height())
+    built = _build_components(recipe, spec)
+    _camera(spec, recipe.camera, built.parts.standing_height)
     model = spec.compile()
-    sole = {side: [model.geom(n).id for n in mounts.get(side, "sole").split()] for side in SIDES}
-    stand = _stand(model, terrain, mounts, sole["r"] + sole["l"])
+    stand = _stand(model, built.body, built.terrain, built.parts)
     data = mujoco.MjData(model)
     data.qpos[:] = stand
-    mujoco.mj_kinematics(model, data)
-    mujoco.mj_tendon(model, data)
-    for _, _, component, _ in actuators:
-        # Optional lifecycle hook: components that depend on the standing pose (e.g. wire rest lengths).
-        calibrate = getattr(component, "calibrate", None)
-        if calibrate is not None:
-            calibrate(spec, model, data)
+    mujoco.mj_forward(model, data)
+    components = [built.body, built.terrain, *(a[2] for a in built.actuators), *built.passive]
+    for component in components:
+        component.after_compile(spec, model, data)
     spec.add_key(name="stand", qpos=stand.tolist())
     model = spec.compile()
     levels = [
         ActuatorLevels(name, tuple(cfg.levels), tuple(model.actuator(n).id for n in names))
-        for name, cfg, _, names in actuators
+        for name, cfg, _, names in built.actuators
     ]
     actions = ActionTable(levels, model.nu)
-    return Composed(spec, model, actions, rewards, terrain, mounts, body.standing_height(), sole)
+    return Composed(spec, model, actions, built.rewards, built.terrain, built.parts, components)

@@ -17,7 +17,6 @@ from embody.errors import PhysicsError
 from embody.rewards.base import StepState, weighted_sum
 from embody.sim.compose import CAMERA, RIG, Composed, build
 
-JOINTS = ("hip", "knee", "ankle")
 LUMA = np.array([0.299, 0.587, 0.114], dtype=np.float32)  # ITU-R BT.601
 BADNESS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
@@ -51,16 +50,20 @@ class Simulation:
         self.substeps = max(1, round(control.dt / self.model.opt.timestep))
         self.episode_steps = control.episode_steps
         self.rng = np.random.default_rng()
-        m, mounts = self.model, self.composed.mounts
-        joint = {(k, s): m.joint(mounts.get(s, k)) for k in (*JOINTS, "foot") for s in SIDES}
-        self._angles = np.array([m.jnt_qposadr[joint[k, s].id] for s in SIDES for k in JOINTS])
-        self._foot = np.array([m.jnt_qposadr[joint["foot", s].id] for s in SIDES])
-        self._x = m.jnt_qposadr[m.joint("pelvis_x").id]
-        self._vx = m.jnt_dofadr[m.joint("pelvis_x").id]
-        self._pelvis = m.body("pelvis").id
-        self._ground = m.geom("ground").id
+        m, parts = self.model, self.composed.parts
+        self.parts = parts
+        qadr = {(s, k): m.jnt_qposadr[m.joint(parts.mounts.get(s, k)).id] for s in SIDES for k in parts.joints}
+        self._angles = np.array([qadr[s, k] for s in SIDES for k in parts.joints])
+        # Each named angle of each side as a row of qpos weights, so one matmul gives every angle.
+        self._angle_sum = np.zeros((len(SIDES) * len(parts.angles), m.nq))
+        for i, (s, joints) in enumerate((s, js) for s in SIDES for js in parts.angles.values()):
+            self._angle_sum[i, [qadr[s, k] for k in joints]] = 1.0
+        self._x = m.jnt_qposadr[m.joint(parts.root_x).id]
+        self._vx = m.jnt_dofadr[m.joint(parts.root_x).id]
+        self._root = m.body(parts.root).id
+        self._ground = m.geom(self.composed.terrain.ground).id
         self._rig = m.body_mocapid[m.body(RIG).id]
-        self._sole = {s: set(ids) for s, ids in self.composed.sole_geoms.items()}
+        self._feet = {s: {m.geom(g).id for g in parts.feet[s]} for s in SIDES}
         self._renderer = None
         self._video: dict[tuple[int, int], mujoco.Renderer] = {}
         obs = recipe.observation
@@ -81,6 +84,12 @@ class Simulation:
             return (1 if obs.grayscale else 3, obs.height, obs.width)
         return (self.model.nq - 1 + self.model.nv,)
 
+    def diagnostic_shapes(self) -> dict[str, int]:
+        """The length of each diagnostic vector of a step (the per-actuator work and foot contacts included)."""
+        n_angles = len(SIDES) * len(self.parts.angles)
+        return {"joint_angles": self._angles.size, "angles": n_angles, "root": 3,
+                "work_abs": self.model.nu, "work_pos": self.model.nu, "contacts": len(SIDES)}  # fmt: skip
+
     def seed(self, seed: int | None) -> None:
         """Seed the reset noise."""
         self.rng = np.random.default_rng(seed)
@@ -92,6 +101,8 @@ class Simulation:
         noise = self.recipe.control.reset_noise
         if noise:
             d.qpos[self._angles] += self.rng.uniform(-noise, noise, size=self._angles.size)
+        for component in self.composed.components:
+            component.on_reset(m, d)
         mujoco.mj_forward(m, d)
         self.t = 0
         return self._observe()
@@ -111,16 +122,14 @@ class Simulation:
         self.t += 1
         self._check_physics()
         x = float(d.qpos[self._x])
-        height = float(d.xpos[self._pelvis, 2]) - self.composed.terrain.height(x)
+        height = float(d.xpos[self._root, 2]) - self.composed.terrain.height(x)
         state = StepState(x=x, z=height, xdot=(x - x0) / self.control_dt, work=float(work_abs.sum()))
         reward, terms = weighted_sum(self.composed.rewards, state)
         control = self.recipe.control
         diagnostics = {
             "joint_angles": d.qpos[self._angles].copy(),
-            "foot_joint": d.qpos[self._foot].copy(),
-            # The paper's foot angle (compared with the human ankle): ankle + foot joint, right then left.
-            "foot_angle": d.qpos[self._foot] + d.qpos[self._angles[[2, 5]]],
-            "pelvis": np.array([x, height, float(d.qvel[self._vx])]),
+            "angles": self._angle_sum @ d.qpos,
+            "root": np.array([x, height, float(d.qvel[self._vx])]),
             "work_abs": work_abs,
             "work_pos": work_pos,
             "contacts": self._contacts(),
@@ -135,12 +144,12 @@ class Simulation:
         )
 
     def _follow(self) -> None:
-        """Move the camera rig above the pelvis's x, at standing height over the ground there."""
+        """Move the camera rig above the root's x, at standing height over the ground there."""
         x = float(self.data.qpos[self._x])
         self.data.mocap_pos[self._rig] = (
             x,
             0.0,
-            self.composed.terrain.height(x) + self.composed.camera_height,
+            self.composed.terrain.height(x) + self.parts.standing_height,
         )
         mujoco.mj_kinematics(self.model, self.data)  # place the camera; only rendering needs it
 
@@ -159,7 +168,7 @@ class Simulation:
             g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
             other = g2 if g1 == self._ground else g1 if g2 == self._ground else -1
             for k, side in enumerate(SIDES):
-                found[k] |= other in self._sole[side]
+                found[k] |= other in self._feet[side]
         return found
 
     def render(self, width: int = 320, height: int = 240) -> np.ndarray:

@@ -11,7 +11,7 @@ from typing import Literal
 import mujoco
 from pydantic import Field
 
-from embody.components import ComponentConfig
+from embody.components import ComponentConfig, Terrain
 
 
 class SlopeConfig(ComponentConfig):
@@ -22,7 +22,7 @@ class SlopeConfig(ComponentConfig):
     friction: float = Field(1.0, gt=0)
 
 
-class Slope:
+class Slope(Terrain):
     """Adds the tilted ground plane, and knows its height under any x."""
 
     def __init__(self, config: SlopeConfig) -> None:

@@ -8,18 +8,12 @@ import torch
 from tensordict import TensorDict
 from torch import Tensor, nn
 
+from embody.agents.base import Agent
 from embody.agents.dreamerv2.behavior import Behavior
 from embody.agents.dreamerv2.config import DreamerV2Config
+from embody.agents.dreamerv2.openloop import openloop
 from embody.agents.dreamerv2.world_model import State, WorldModel, autocast
-
-
-def observation_key(observation_spec: Any) -> str:
-    """``pixels`` if the env renders images, else ``observation`` (the state vector)."""
-    keys = list(observation_spec.keys())
-    for key in ("pixels", "observation"):
-        if key in keys:
-            return key
-    raise ValueError(f"the agent needs a 'pixels' or 'observation' entry in the observation spec, got {keys}")
+from embody.envs.keys import observation_key
 
 
 def num_actions(action_spec: Any) -> int:
@@ -29,10 +23,12 @@ def num_actions(action_spec: Any) -> int:
     return int(action_spec.shape[-1])
 
 
-class DreamerV2Agent:
+class DreamerV2Agent(Agent):
     """DreamerV2 for a TorchRL env with a one-hot action and ``pixels`` or ``observation``.
 
     ``act`` steps the recurrent posterior once per env step; ``update`` trains on a (B, T) batch."""
+
+    capabilities = frozenset({"openloop"})
 
     def __init__(self, cfg: DreamerV2Config, observation_spec: Any, action_spec: Any, device: str | torch.device = "cpu"):
         self.cfg = cfg
@@ -114,6 +110,10 @@ class DreamerV2Agent:
         return {k: float(v.detach()) for k, v in metrics.items()}
 
     # ----- checkpoints -----
+    def openloop(self, obs: Tensor, prev_action: Tensor, context: int = 5) -> tuple[Tensor, Tensor]:
+        """Real and imagined observations: `context` filtered steps, then imagination from the real actions."""
+        return openloop(self.world_model, obs, prev_action, self.num_actions, context)
+
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to resume learning: modules, slow critic, optimisers and the update count."""
         return {

@@ -1,0 +1,36 @@
+"""What the training loop and the evaluation may ask of every agent."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from torch import Tensor
+
+
+class Agent:
+    """An agent acts on observations and learns from replayed batches.
+
+    `capabilities` names the optional methods an agent has, so the evaluation asks instead of probing:
+    "openloop" means `openloop(obs, prev_action, context)` returns real and imagined observations.
+    """
+
+    capabilities: frozenset[str] = frozenset()
+
+    def reset(self) -> None:
+        """Start a new episode (clear any recurrent state)."""
+
+    def act(self, obs: Tensor, explore: bool = True) -> Tensor:
+        """A one-hot action for one observation."""
+        raise NotImplementedError
+
+    def update(self, batch: Any) -> dict[str, float]:
+        """One learning step on a replayed batch; returns its metrics."""
+        raise NotImplementedError
+
+    def state_dict(self) -> dict[str, Any]:
+        """Everything a checkpoint must hold to resume this agent exactly."""
+        raise NotImplementedError
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore what `state_dict` returned."""
+        raise NotImplementedError
