@@ -127,12 +127,14 @@ def _read_yaml(path: Path) -> dict[str, Any]:
 
 
 def merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    """Deep-merge `over` into a copy of `base`: mappings merge, anything else replaces, null deletes."""
+    """Deep-merge `over` into a copy of `base`: mappings merge, anything else replaces, null deletes.
+
+    A mapping that names another `type` replaces the base's: the old type's fields mean nothing to the new one."""
     out = copy.deepcopy(base)
     for key, value in over.items():
         if value is None:
             out.pop(key, None)
-        elif isinstance(value, dict) and isinstance(out.get(key), dict):
+        elif isinstance(value, dict) and isinstance(out.get(key), dict) and not _retyped(out[key], value):
             out[key] = merge(out[key], value)
         else:
             out[key] = copy.deepcopy(value)
@@ -170,8 +172,16 @@ def apply_overrides(raw: dict[str, Any], overrides: list[str]) -> dict[str, Any]
             node = node.setdefault(part, {})
             if not isinstance(node, dict):
                 raise RecipeError(f"--set {item!r}: '{part}' is not a mapping")
-        node[leaf] = yaml.safe_load(text)
+        value = yaml.safe_load(text)
+        if leaf == "type" and _retyped(node, {"type": value}):
+            node.clear()  # `observation.type=state` drops the pixel fields with the pixel type
+        node[leaf] = value
     return out
+
+
+def _retyped(base: dict[str, Any], over: dict[str, Any]) -> bool:
+    """Whether `over` changes the component type that `base` names."""
+    return "type" in over and "type" in base and over["type"] != base["type"]
 
 
 def _check_types(raw: dict[str, Any], reg: Registry) -> list[str]:

@@ -32,66 +32,29 @@ def slope_name(angle: float) -> str:
     return f"slope{angle:+g}"
 
 
+def _file(name: str, doc: str) -> property:
+    """A RunDir attribute: the path of `name` inside the run directory."""
+    return property(lambda self: self.path / name, doc=doc)
+
+
 @dataclass(frozen=True)
 class RunDir:
     """One run's directory and the name of every file in it."""
 
     path: Path
 
-    @property
-    def recipe(self) -> Path:
-        """The recipe with every default written out."""
-        return self.path / RECIPE
-
-    @property
-    def meta(self) -> Path:
-        """Package version, git commit, device."""
-        return self.path / "meta.json"
-
-    @property
-    def metrics(self) -> Path:
-        """One row per training episode."""
-        return self.path / METRICS
-
-    @property
-    def eval_log(self) -> Path:
-        """Periodic greedy evaluations during training."""
-        return self.path / "eval.csv"
-
-    @property
-    def tb(self) -> Path:
-        """TensorBoard event files."""
-        return self.path / "tb"
-
-    @property
-    def checkpoints(self) -> Path:
-        """Checkpoint directories and the `latest` pointer."""
-        return self.path / "checkpoints"
-
-    @property
-    def episodes(self) -> Path:
-        """Per-episode training trajectories."""
-        return self.path / "episodes"
-
-    @property
-    def learning_curve(self) -> Path:
-        """Return against env steps."""
-        return self.path / "learning_curve.png"
-
-    @property
-    def done(self) -> Path:
-        """Written when the run finished, with its final counters."""
-        return self.path / "DONE"
-
-    @property
-    def lock(self) -> Path:
-        """Held by the `embody run` process that trains this run: host and PID."""
-        return self.path / "LOCK"
-
-    @property
-    def log(self) -> Path:
-        """Standard output and error of a run launched by a sweep."""
-        return self.path / "run.log"
+    recipe = _file(RECIPE, "The recipe with every default written out.")
+    meta = _file("meta.json", "Package version, git commit, device.")
+    metrics = _file(METRICS, "One row per training episode.")
+    eval_log = _file("eval.csv", "Periodic greedy evaluations during training.")
+    tb = _file("tb", "TensorBoard event files.")
+    checkpoints = _file("checkpoints", "Checkpoint directories and the `latest` pointer.")
+    episodes = _file("episodes", "Per-episode training trajectories.")
+    learning_curve = _file("learning_curve.png", "Return against env steps.")
+    done = _file("DONE", "Written when the run finished, with its final counters.")
+    lock = _file("LOCK", "Held by the `embody run` process that trains this run: host and PID.")
+    log = _file("run.log", "Standard output and error of a run launched by a sweep.")
+    eval = _file("eval", "`embody eval` output.")
 
     def training_outputs(self) -> list[Path]:
         """What a fresh start removes (a forced rerun, or a run that never reached a checkpoint)."""
@@ -106,11 +69,6 @@ class RunDir:
         """Saved training episodes in order."""
         return sorted(self.episodes.glob("ep*.npz"))
 
-    @property
-    def eval(self) -> Path:
-        """`embody eval` output."""
-        return self.path / "eval"
-
     def slope(self, angle: float) -> Path:
         """Trajectories of the evaluation on one slope."""
         return self.eval / slope_name(angle)
@@ -119,20 +77,15 @@ class RunDir:
         """The evaluation video on one slope."""
         return self.eval / f"{slope_name(angle)}.mp4"
 
-    @property
-    def eval_summary(self) -> Path:
-        """One row per evaluation episode."""
-        return self.eval / "summary.csv"
+    eval_summary = _file("eval/summary.csv", "One row per evaluation episode.")
 
-    @property
-    def openloop(self) -> Path:
-        """The world model's open-loop predictions, for agents that have one."""
-        return self.eval / "openloop.npz"
+    openloop = _file(
+        "eval/" + "openloop.npz", "The world model's open-loop predictions, for agents that have one."
+    )
 
-    @property
-    def snapshots(self) -> Path:
-        """Frames of the level-ground evaluation for the snapshot strip."""
-        return self.eval / f"frames_{slope_name(0)}.npz"
+    snapshots = _file(
+        f"eval/frames_{slope_name(0)}.npz", "Frames of the level-ground evaluation for the snapshot strip."
+    )
 
     def eval_slopes(self) -> dict[float, list[Path]]:
         """Evaluation episode files by slope angle in degrees (fractional slopes included)."""

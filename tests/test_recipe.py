@@ -102,3 +102,12 @@ def test_cli_error_has_no_traceback(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert "terrain.angle:" in proc.stderr and "'steep'" in proc.stderr
+
+
+def test_changing_a_component_type_drops_the_old_types_fields() -> None:
+    # The pixel fields (width, height, grayscale) mean nothing to a state observation.
+    recipe = load(PRESETS / "passive_walk.yaml", ["observation.type=state"])
+    assert recipe.observation.type == "state"
+    state = load(PRESETS / "state" / "passive_walk.yaml")
+    assert state.observation.type == "state" and state.name == "passive_walk_state"
+    assert state.actuators == load(PRESETS / "passive_walk.yaml").actuators  # the paper's body, unchanged

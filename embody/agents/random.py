@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
-import torch
 from pydantic import BaseModel, ConfigDict
-from tensordict import TensorDict
-from torch import Tensor
 
 from embody.agents.base import Agent
+
+if TYPE_CHECKING:
+    from torch import Tensor
 
 
 class RandomConfig(BaseModel):
@@ -33,15 +33,12 @@ class RandomAgent(Agent):
 
     def act(self, obs: Tensor | None = None, explore: bool = True) -> Tensor:
         """A uniformly random one-hot action (A,)."""
+        import torch  # here, so that registering this agent's config (embody validate) does not load torch
+
         idx = torch.randint(self.num_actions, ())
         return torch.nn.functional.one_hot(idx, self.num_actions).float()
 
-    def policy(self, td: TensorDict, explore: bool = True) -> TensorDict:
-        """TorchRL-style policy: writes a random one-hot ``action`` into ``td``."""
-        td["action"] = self.act().to(torch.long)
-        return td
-
-    def update(self, batch: TensorDict) -> dict[str, float]:
+    def update(self, batch: Any) -> dict[str, float]:
         """The random policy does not learn."""
         return {}
 

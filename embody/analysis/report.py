@@ -20,6 +20,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from embody.analysis import curves, energy, gait, human, limit_cycles, media, slopes, style  # noqa: E402
 from embody.analysis.rundata import Run, find_runs, load_npz, read_losses  # noqa: E402
+from embody.rundir import RunDir  # noqa: E402
 
 FINAL_EPISODES = 3  # episodes at each end of training for the recurrence rate and the metrics.csv energy
 UMAP_EPISODES = 12  # saved episodes per UMAP panel, evenly spread over training
@@ -66,6 +67,17 @@ class _Report:
         self.md.extend(p + "\n" for p in paragraphs)
 
 
+def _first_file(rep: _Report, name: str, runs: list[Run], file: str, what: str) -> tuple[Run, dict] | None:
+    """The first run of a group that has the RunDir file `file`, with its arrays; else a missing-data note."""
+    for run in runs:
+        path = getattr(RunDir(run.path), file)
+        if path.is_file():
+            return run, load_npz(path)
+    rel = getattr(RunDir(Path(".")), file)
+    rep.missing.append(f"{name}: no {rel}, no {what}")
+    return None
+
+
 def _typical_episode(run: Run) -> dict[str, np.ndarray] | None:
     """Level-ground eval episode 0 if it has joint angles and contacts, else the last saved training episode."""
     level = run.eval_slopes().get(0, [])
@@ -110,7 +122,7 @@ def _world_model(rep: _Report, groups: dict[str, list[Run]]) -> None:
     )
     losses: dict[str, dict[str, tuple[str, curves.Curve]]] = {}
     for name, runs in groups.items():
-        per_run = [lr for r in runs if (lr := read_losses(r.path / "tb"))]
+        per_run = [lr for r in runs if (lr := read_losses(RunDir(r.path).tb))]
         tags = sorted({t for lr in per_run for t in lr if curves.world_model_loss(t)})
         for tag in tags:
             band = curves.seed_band([lr[tag] for lr in per_run if tag in lr])
@@ -122,11 +134,9 @@ def _world_model(rep: _Report, groups: dict[str, list[Run]]) -> None:
     if losses:
         rep.save(curves.plot_losses(losses), "world_model_losses.png", "World-model losses over training")
     for name, runs in groups.items():
-        run = next((r for r in runs if (r.path / "eval" / "openloop.npz").is_file()), None)
-        if run is None:
-            rep.missing.append(f"{name}: no eval/openloop.npz, no open-loop predictions")
+        if (found := _first_file(rep, name, runs, "openloop", "open-loop predictions")) is None:
             continue
-        data = load_npz(run.path / "eval" / "openloop.npz")
+        run, data = found
         context = int(data.get("context", 5))
         fig = media.openloop_strip(data["real"], data["imagined"], context, title=f"{name} ({run.path.name})")
         rep.save(fig, f"openloop_{_slug(name)}.png", f"{name}: real (top) and imagined (bottom) from {context} context frames")
@@ -288,11 +298,9 @@ def _slopes(rep: _Report, groups: dict[str, list[Run]]) -> None:
 def _snapshots(rep: _Report, groups: dict[str, list[Run]]) -> None:
     rep.section("Snapshots", "Frames of a typical level-ground episode (paper Figs. 5 and 6).")
     for name, runs in groups.items():
-        run = next((r for r in runs if (r.path / "eval" / "frames_slope+0.npz").is_file()), None)
-        if run is None:
-            rep.missing.append(f"{name}: no eval/frames_slope+0.npz, no snapshots")
+        if (found := _first_file(rep, name, runs, "snapshots", "snapshots")) is None:
             continue
-        data = load_npz(run.path / "eval" / "frames_slope+0.npz")
+        run, data = found
         fig = media.snapshot_strip(data["frames"], run.episode_dt(data), title=f"{name} ({run.path.name})")
         rep.save(fig, f"snapshots_{_slug(name)}.png", f"{name}: snapshots")
 
