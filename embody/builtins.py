@@ -44,11 +44,3 @@ def embody_register_rewards(register: Register) -> None:
     """Reward terms of the paper."""
     register("forward_velocity", ForwardVelocityConfig, make_forward_velocity)
     register("pelvis_height", PelvisHeightConfig, make_pelvis_height)
-
-
-@hookimpl
-def embody_register_agents(register: Register) -> None:
-    """Agents: DreamerV2 and the uniform random policy."""
-    from embody.agents import plugin
-
-    plugin.embody_register_agents(register)

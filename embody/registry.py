@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import importlib.metadata as md
 import warnings
 from collections.abc import Callable
@@ -74,15 +75,18 @@ def _collect(pm: pluggy.PluginManager, registry: Registry, plugin: object, dist:
             impl.function(register=register)
 
 
+BUILTINS = ("embody.builtins", "embody.agents.plugin")
+
+
 def build_registry(entry_points: list[md.EntryPoint] | None = None) -> Registry:
     """Load the built-ins, then each entry point on its own; a broken plugin only warns."""
-    from embody import builtins
-
     pm = pluggy.PluginManager("embody")
     pm.add_hookspecs(hookspecs)
     registry = Registry()
-    pm.register(builtins, name="embody")
-    _collect(pm, registry, builtins, "embody", __version__)
+    for name in BUILTINS:  # registered like entry points, so the registry imports no component
+        module = importlib.import_module(name)
+        pm.register(module, name=name)
+        _collect(pm, registry, module, "embody", __version__)
     eps = md.entry_points(group=ENTRY_POINT_GROUP) if entry_points is None else entry_points
     for ep in eps:
         dist = ep.dist.name if ep.dist else ep.value
