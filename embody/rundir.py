@@ -93,6 +93,11 @@ class RunDir:
         """Standard output and error of a run launched by a sweep."""
         return self.path / "run.log"
 
+    @property
+    def attempts(self) -> Path:
+        """One JSON line per `embody run` a sweep launched here: host, start and end times, exit code."""
+        return self.path / "attempts.jsonl"
+
     def training_outputs(self) -> list[Path]:
         """What a fresh start removes (a forced rerun, or a run that never reached a checkpoint)."""
         names = [self.metrics, self.eval_log, self.tb, self.episodes, self.checkpoints, self.done]

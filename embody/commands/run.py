@@ -42,7 +42,9 @@ def resolve_device(name: str) -> str:
 def run(args: argparse.Namespace) -> int:
     """Load the recipe, apply the flags, and train (or resume) its run directory."""
     from embody import recipe as recipes
+    from embody import runlock
     from embody.envs.torchrl import make_env
+    from embody.rundir import RunDir
     from embody.train import train
 
     overrides = list(args.overrides)
@@ -60,8 +62,9 @@ def run(args: argparse.Namespace) -> int:
         return make_env(recipe, device="cpu")
 
     try:
-        summary = train(env_factory, recipe.agent, recipe.train, run_dir, device=device,
-                        recipe_yaml=recipes.dump(recipe), force=args.force, progress=not args.no_progress)  # fmt: skip
+        with runlock.hold(RunDir(run_dir).lock):  # one process per run dir: a second one exits 2 naming it
+            summary = train(env_factory, recipe.agent, recipe.train, run_dir, device=device,
+                            recipe_yaml=recipes.dump(recipe), force=args.force, progress=not args.no_progress)  # fmt: skip
     except KeyboardInterrupt:
         print(f"\ninterrupted: checkpoint saved in {run_dir}; run the same command to resume")
         return 130

@@ -1,14 +1,16 @@
-"""Run a sweep over body x speed x seed: `embody sweep presets/sweeps/paper.yaml`, one `embody run` per job.
+"""Run a sweep over body x speed x seed: `embody sweep presets/sweeps/paper.yaml --executor local|ray|slurm`.
 
-Each job is an `embody run` in its own process, so a finished run is skipped and an unfinished one resumes:
-rerunning the sweep picks up where it stopped. Pass recipes instead of a sweep file with --seeds and --grid.
+Each job is an `embody run` in its own process, which holds its run directory's lock, so a finished run is
+skipped, an unfinished one resumes from its checkpoint, and two sweeps never train one run at once: rerunning
+the sweep picks up where it stopped. `--executor local` (the default) runs `--jobs N` at once here, `ray` runs
+each job as a Ray task (extra `ray`), `slurm` submits one array job through submitit (extra `slurm`).
+`--status` prints where every job stands, read from the run directories. Pass recipes instead of a sweep file
+with --seeds and --grid.
 """
 
 from __future__ import annotations
 
 import argparse
-import subprocess
-import sys
 from pathlib import Path
 
 import yaml
@@ -17,24 +19,33 @@ from embody.errors import UserError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """FILE..., --seeds, --grid, --set, and the run flags passed through."""
+    """FILE..., the plan's flags, the run flags passed through, and each executor's flags."""
     parser.add_argument("files", nargs="+", type=Path, metavar="FILE", help="a sweep YAML, or recipe YAMLs")
     parser.add_argument("--seeds", type=int, nargs="+", help="seeds (overrides the sweep file's)")
-    parser.add_argument(
-        "--grid",
-        action="append",
-        default=[],
-        metavar="KEY=V1,V2",
-        help="e.g. rewards.forward_velocity.target=1.5,2.5",
-    )
-    parser.add_argument(
-        "--set", action="append", default=[], metavar="KEY=VALUE", help="override for every job"
-    )
+    parser.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
+                        help="e.g. rewards.forward_velocity.target=1.5,2.5")  # fmt: skip
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override for every job")
     parser.add_argument("--size", choices=["tiny", "dmc", "paper"])
     parser.add_argument("--steps", type=int)
     parser.add_argument("--device", choices=["auto", "cpu", "cuda"], default="auto")
     parser.add_argument("--out", default="runs")
-    parser.add_argument("--dry-run", action="store_true", help="print the jobs without running them")
+    parser.add_argument("--dry-run", action="store_true", help="print the jobs and their commands, run nothing")
+    parser.add_argument("--status", action="store_true", help="print where every job stands, run nothing")
+    parser.add_argument("--executor", choices=["local", "ray", "slurm"], default="local")
+    parser.add_argument("--retries", type=int, default=1, help="reruns of a failed job (default 1)")
+    parser.add_argument("--jobs", type=int, default=1, help="jobs at once (local; SLURM array parallelism)")
+    parser.add_argument("--threads-per-job", type=int, default=1, help="CPU threads of each job (local, ray)")
+    parser.add_argument("--cpus-per-job", type=float, help="ray: CPUs per task (default: --threads-per-job); "
+                        "slurm: --cpus-per-task")  # fmt: skip
+    parser.add_argument("--gpus-per-job", type=float,
+                        help="ray: GPUs per task (0.5 packs two runs on a GPU); slurm: --gpus-per-node")  # fmt: skip
+    parser.add_argument("--address", help="ray: the cluster to join (default: a Ray started here)")
+    parser.add_argument("--partition", help="slurm: partition (else the sweep file's slurm: section)")
+    parser.add_argument("--time", type=int, metavar="MIN", help="slurm: wall-clock limit of each job in minutes")
+    parser.add_argument("--slurm-folder", type=Path, help="slurm: submitit's logs (default: OUT/.submitit)")
+    parser.add_argument("--slurm-cluster", choices=["slurm", "local"], default="slurm",
+                        help="slurm: 'local' runs the array here through submitit's local executor (testing)")  # fmt: skip
+    parser.add_argument("--wait", action="store_true", help="slurm: wait for the array to end")
 
 
 def _grid(items: list[str]) -> dict[str, list]:
@@ -47,11 +58,10 @@ def _grid(items: list[str]) -> dict[str, list]:
     return grid
 
 
-def run(args: argparse.Namespace) -> int:
-    """Plan the jobs, then run them one after another."""
-    from embody.sweep import plan, read_sweep
+def _plan(args: argparse.Namespace) -> tuple[list, object]:
+    from embody.sweep import SlurmSection, plan, read_sweep
 
-    recipes, seeds, grid, common = [], args.seeds, _grid(args.grid), list(args.set)
+    recipes, seeds, grid, common, slurm = [], args.seeds, _grid(args.grid), list(args.set), SlurmSection()
     for path in args.files:
         if not path.is_file():
             raise UserError(f"{path}: file not found")
@@ -61,21 +71,93 @@ def run(args: argparse.Namespace) -> int:
             seeds = seeds or sweep.seeds
             grid = {**sweep.grid, **grid}
             common = [*sweep.set, *common]
+            slurm = sweep.slurm
         else:
-            recipes.append(path)
-    jobs = plan(recipes, seeds or [0], grid, common)
-    extra = ["--out", args.out, "--device", args.device, "--no-progress"]
+            recipes.append(path.resolve())
+    return plan(recipes, seeds or [0], grid, common), slurm
+
+
+def _report(total: int) -> object:
+    count = [0]
+
+    def report(outcome) -> None:
+        count[0] += 1
+        tries = f"{outcome.attempts} attempt{'s' if outcome.attempts > 1 else ''}"
+        if outcome.ok:
+            print(f"[{count[0]}/{total}] {outcome.label}: finished ({tries}, {outcome.host})", flush=True)
+        else:
+            print(f"[{count[0]}/{total}] {outcome.label}: FAILED, exit {outcome.returncode} after {tries}: "
+                  f"{outcome.message} (log: {outcome.log})", flush=True)  # fmt: skip
+
+    return report
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan the jobs, then print them (--dry-run), their status (--status), or run the unfinished ones."""
+    from embody import runlock
+    from embody.sweep import planned_steps
+
+    jobs, slurm = _plan(args)
+    out = str(Path(args.out).resolve())
+    if args.status:
+        from embody.sweep.status import job_status, table
+
+        print(table([job_status(j, out, None if j.run_dir(out).recipe.exists() else planned_steps(j, args.steps))
+                     for j in jobs]))  # fmt: skip
+        return 0
+    extra = ["--out", out, "--device", args.device, "--no-progress"]
     extra += ["--size", args.size] if args.size else []
     extra += ["--steps", str(args.steps)] if args.steps is not None else []
-    failed = []
+    todo = []
     for i, job in enumerate(jobs, 1):
-        argv = job.argv(extra)
-        done = (job.run_dir(args.out) / "DONE").exists()
-        print(f"[{i}/{len(jobs)}] {'finished, skipped: ' if done else ''}embody {' '.join(argv)}", flush=True)
-        if args.dry_run or done:
-            continue
-        if subprocess.run([sys.executable, "-m", "embody", *argv]).returncode != 0:
-            failed.append(i)
+        run_dir = job.run_dir(out)
+        held = runlock.holder(run_dir.lock)
+        if run_dir.is_finished():
+            why = "finished, skipped: "
+        elif held is not None and held.alive() is not False:
+            why = f"running as {held}, skipped: "
+        else:
+            why = "resume: " if run_dir.is_run() else ""
+            todo.append(job)
+        print(f"[{i}/{len(jobs)}] {why}embody {' '.join(job.argv(extra))}", flush=True)
+    if args.dry_run or not todo:
+        return 0
+    print(f"{len(todo)} of {len(jobs)} jobs to run on {args.executor}", flush=True)
+    outcomes = _execute(args, todo, out, extra, slurm)
+    if outcomes is None:
+        return 0
+    failed = [o.label for o in outcomes if not o.ok]
     if failed:
-        raise UserError(f"jobs {failed} failed; rerun the sweep to resume them")
+        raise UserError(f"{len(failed)} jobs failed ({', '.join(failed)}); rerun the sweep to resume them")
     return 0
+
+
+def _execute(args: argparse.Namespace, todo: list, out: str, extra: list[str], slurm) -> list | None:
+    """Hand the jobs to the chosen executor; the outcomes, or None when SLURM took them and we do not wait."""
+    report = _report(len(todo))
+    if args.executor == "local":
+        from embody.sweep import local
+
+        return local.run(todo, out, extra, parallel=args.jobs, threads=args.threads_per_job,
+                         retries=args.retries, report=report)  # fmt: skip
+    if args.executor == "ray":
+        from embody.sweep import ray_tasks
+
+        return ray_tasks.run(todo, out, extra, address=args.address, cpus=args.cpus_per_job or args.threads_per_job,
+                             gpus=args.gpus_per_job or 0, threads=args.threads_per_job, retries=args.retries,
+                             report=report)  # fmt: skip
+    from embody.sweep import slurm as on_slurm
+
+    section = slurm.model_copy(update={k: v for k, v in {
+        "partition": args.partition, "time": args.time,
+        "gpus_per_job": None if args.gpus_per_job is None else int(args.gpus_per_job),
+        "cpus_per_job": None if args.cpus_per_job is None else int(args.cpus_per_job)}.items() if v is not None})  # fmt: skip
+    folder = args.slurm_folder or Path(out) / ".submitit"
+    submitted = on_slurm.submit(todo, out, extra, section=section, parallel=args.jobs, retries=args.retries,
+                                folder=folder, cluster=args.slurm_cluster)  # fmt: skip
+    array = str(submitted[0].job_id).split("_")[0] if submitted else "?"
+    print(f"submitted {len(submitted)} tasks as job {array} (submitit logs: {folder}); "
+          f"watch them with: embody sweep {' '.join(map(str, args.files))} --status --out {args.out}", flush=True)
+    if args.wait or args.slurm_cluster == "local":
+        return on_slurm.wait(submitted, todo, out, report)
+    return None

@@ -1,4 +1,4 @@
-"""Sweeps: the runs of body x speed x seed (or any grid of recipe fields), planned from a sweep file or flags."""
+"""The plan of a sweep: the jobs of recipe x grid point x seed, read from a sweep file or flags."""
 
 from __future__ import annotations
 
@@ -11,6 +11,17 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from embody.errors import UserError
+from embody.rundir import RunDir, make
+
+
+class SlurmSection(BaseModel):
+    """The `slurm:` section of a sweep file: what each array task asks SLURM for (flags override it)."""
+
+    model_config = ConfigDict(extra="forbid")
+    partition: str | None = None
+    time: int | None = Field(None, gt=0, description="[min] wall-clock limit of each job")
+    gpus_per_job: int | None = Field(None, ge=0)
+    cpus_per_job: int | None = Field(None, gt=0)
 
 
 class SweepFile(BaseModel):
@@ -21,6 +32,7 @@ class SweepFile(BaseModel):
     seeds: list[int] = [0]
     grid: dict[str, list[Any]] = {}
     set: list[str] = []
+    slurm: SlurmSection = SlurmSection()
 
 
 @dataclass(frozen=True)
@@ -32,9 +44,14 @@ class Job:
     seed: int
     overrides: tuple[str, ...]
 
-    def run_dir(self, out: str | Path) -> Path:
+    def run_dir(self, out: str | Path) -> RunDir:
         """Where `embody run` writes this job."""
-        return Path(out) / self.name / f"seed{self.seed}"
+        return make(out, self.name, self.seed)
+
+    @property
+    def label(self) -> str:
+        """`name/seed<k>`, as the job is called in messages and tables."""
+        return f"{self.name}/seed{self.seed}"
 
     def argv(self, extra: list[str]) -> list[str]:
         """The `embody run` arguments of this job."""
@@ -71,3 +88,10 @@ def read_sweep(path: Path) -> SweepFile:
         raise UserError(f"{path}: not a valid sweep file: {str(exc).splitlines()[0]}") from None
     data.recipes = [str((path.parent / r).resolve()) for r in data.recipes]
     return data
+
+
+def planned_steps(job: Job, steps: int | None = None) -> int:
+    """The env-step budget `job` will run with: `steps` when given (--steps), else its recipe's `train.steps`."""
+    from embody.recipe import load
+
+    return steps if steps is not None else load(job.recipe, list(job.overrides)).train.steps
