@@ -24,12 +24,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seeds", type=int, nargs="+", help="seeds (overrides the sweep file's)")
     parser.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
                         help="e.g. rewards.forward_velocity.target=1.5,2.5")  # fmt: skip
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override for every job")
+    parser.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override for every job"
+    )
     parser.add_argument("--size", choices=["tiny", "dmc", "paper"])
     parser.add_argument("--steps", type=int)
     parser.add_argument("--device", choices=["auto", "cpu", "cuda"], default="auto")
     parser.add_argument("--out", default="runs")
-    parser.add_argument("--dry-run", action="store_true", help="print the jobs and their commands, run nothing")
+    parser.add_argument(
+        "--dry-run", action="store_true", help="print the jobs and their commands, run nothing"
+    )
     parser.add_argument("--status", action="store_true", help="print where every job stands, run nothing")
     parser.add_argument("--executor", choices=["local", "ray", "slurm"], default="local")
     parser.add_argument("--retries", type=int, default=1, help="reruns of a failed job (default 1)")
@@ -41,7 +45,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="ray: GPUs per task (0.5 packs two runs on a GPU); slurm: --gpus-per-node")  # fmt: skip
     parser.add_argument("--address", help="ray: the cluster to join (default: a Ray started here)")
     parser.add_argument("--partition", help="slurm: partition (else the sweep file's slurm: section)")
-    parser.add_argument("--time", type=int, metavar="MIN", help="slurm: wall-clock limit of each job in minutes")
+    parser.add_argument(
+        "--time", type=int, metavar="MIN", help="slurm: wall-clock limit of each job in minutes"
+    )
     parser.add_argument("--slurm-folder", type=Path, help="slurm: submitit's logs (default: OUT/.submitit)")
     parser.add_argument("--slurm-cluster", choices=["slurm", "local"], default="slurm",
                         help="slurm: 'local' runs the array here through submitit's local executor (testing)")  # fmt: skip
@@ -156,8 +162,11 @@ def _execute(args: argparse.Namespace, todo: list, out: str, extra: list[str], s
     submitted = on_slurm.submit(todo, out, extra, section=section, parallel=args.jobs, retries=args.retries,
                                 folder=folder, cluster=args.slurm_cluster)  # fmt: skip
     array = str(submitted[0].job_id).split("_")[0] if submitted else "?"
-    print(f"submitted {len(submitted)} tasks as job {array} (submitit logs: {folder}); "
-          f"watch them with: embody sweep {' '.join(map(str, args.files))} --status --out {args.out}", flush=True)
+    print(
+        f"submitted {len(submitted)} tasks as job {array} (submitit logs: {folder}); "
+        f"watch them with: embody sweep {' '.join(map(str, args.files))} --status --out {args.out}",
+        flush=True,
+    )
     if args.wait or args.slurm_cluster == "local":
         return on_slurm.wait(submitted, todo, out, report)
     return None

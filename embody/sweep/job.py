@@ -2,7 +2,7 @@
 
 Every executor calls `run_job` (in a thread, a Ray task or a SLURM array task), so every executor writes the
 same files: the run's output goes to its run directory's `run.log`, and each attempt adds a line to its
-`attempts.jsonl` (host, PID, start and end times, exit code). `embody run` itself holds the run's lock.
+`attempts.jsonl` (host, PID, the launching process, start and end times, exit code). `embody run` itself holds the run's lock.
 """
 
 from __future__ import annotations
@@ -73,7 +73,15 @@ def run_job(job: Job, out: str, extra: list[str], env: dict[str, str], retries: 
             proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                     env={**os.environ, **env})  # fmt: skip
             rc = proc.wait()
-        record = {"attempt": attempt, "host": host, "pid": proc.pid, "start": start, "end": time.time(), "rc": rc}
+        record = {
+            "attempt": attempt,
+            "host": host,
+            "pid": proc.pid,
+            "launcher": os.getpid(),
+            "start": start,
+            "end": time.time(),
+            "rc": rc,
+        }
         with run.attempts.open("a") as f:
             f.write(json.dumps(record) + "\n")
         if rc in FINAL:

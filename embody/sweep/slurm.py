@@ -18,7 +18,11 @@ from embody.sweep.job import Outcome, job_env, run_job
 
 def parameters(section: SlurmSection, *, parallel: int, name: str) -> dict[str, Any]:
     """submitit's parameters for the array: the `slurm:` section (flags already merged in) and `parallel`."""
-    params: dict[str, Any] = {"name": name, "slurm_array_parallelism": parallel, "timeout_min": section.time or 60}
+    params: dict[str, Any] = {
+        "name": name,
+        "slurm_array_parallelism": parallel,
+        "timeout_min": section.time or 60,
+    }
     if section.partition:
         params["slurm_partition"] = section.partition
     if section.gpus_per_job is not None:

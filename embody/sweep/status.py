@@ -96,7 +96,9 @@ def table(rows: list[JobStatus]) -> str:
         for r in rows
     ]  # fmt: skip
     widths = [max(len(c) for c in column) for column in zip(header, *lines, strict=True)]
-    text = ["  ".join(c.ljust(w) for c, w in zip(line, widths, strict=True)).rstrip() for line in [header, *lines]]
+    text = [
+        "  ".join(c.ljust(w) for c, w in zip(line, widths, strict=True)).rstrip() for line in [header, *lines]
+    ]
     counts = {s: sum(r.state == s for r in rows) for s in ("finished", "running", "failed", "pending")}
     text.append(", ".join(f"{n} {s}" for s, n in counts.items()) + f" of {len(rows)} jobs")
     return "\n".join(text)
