@@ -23,12 +23,13 @@ class Mounts:
     sides: dict[str, dict[str, str]] = field(default_factory=dict)
 
     def get(self, side: str, mount: str) -> str:
-        """The element name of `mount` on `side`, or a KeyError naming the available mounts."""
+        """The element name of `mount` on `side`, or a MountError (a KeyError) naming the available mounts."""
         try:
             return self.sides[side][mount]
         except KeyError:
-            known = ", ".join(sorted(self.sides.get(side, {})))
-            raise KeyError(f"body has no mount '{mount}' on side '{side}'; mounts: {known}") from None
+            from embody.errors import MountError
+
+            raise MountError(mount, side, sorted(self.sides.get(side, {}))) from None
 
 
 @dataclass

@@ -7,6 +7,7 @@ types validate like built-in ones and appear in the JSON Schema.
 from __future__ import annotations
 
 import copy
+import math
 import types
 import typing
 from functools import cache
@@ -14,10 +15,14 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, create_model
 
-from embody.errors import RecipeError
+from embody.errors import RecipeError, UserError
 from embody.registry import Registry, did_you_mean, registry
+from embody.rundir import check_name
+
+# The offscreen framebuffer that compose gives every model; an observation image must fit in it.
+MAX_IMAGE_WIDTH, MAX_IMAGE_HEIGHT = 640, 480
 
 # Recipe section -> (component kind, keyed by name?)
 SECTIONS: dict[str, tuple[str, bool]] = {
@@ -39,23 +44,31 @@ class Strict(BaseModel):
 class ControlConfig(Strict):
     """Timing of the task: the paper's 50 ms control step, 500-step (25 s) episodes and 1 ms physics."""
 
-    dt: float = Field(0.05, gt=0, description="control step [s]; one action is held this long")
-    physics_dt: float = Field(0.001, gt=0, description="physics step [s]")
-    episode_steps: int = Field(500, gt=0)
+    dt: float = Field(0.05, gt=0, le=1, description="control step [s]; one action is held this long")
+    physics_dt: float = Field(
+        0.001, ge=1e-5, le=0.01, description="physics step [s]; dt must be a whole multiple of it"
+    )
+    episode_steps: int = Field(500, gt=0, le=100_000)
     terminate_on_fall: bool = Field(
         False, description="end the episode when the pelvis falls below fall_height"
     )
-    fall_height: float = Field(0.4, description="[m] above the ground, used only with terminate_on_fall")
-    reset_noise: float = Field(0.01, ge=0, description="uniform noise on the joint angles at reset [rad]")
+    fall_height: float = Field(
+        0.4, ge=0, le=10, description="[m] above the ground, used only with terminate_on_fall"
+    )
+    reset_noise: float = Field(
+        0.01, ge=0, le=1, description="uniform noise on the joint angles at reset [rad]"
+    )
 
 
 class CameraConfig(Strict):
     """The tracking camera, placed by distance and angles around a point below the pelvis."""
 
-    distance: float = Field(2.2, gt=0, description="[m]")
-    azimuth: float = Field(135.0, description="[deg] from +x about z; 135 is the left rear diagonal")
-    elevation: float = Field(15.0, description="[deg] above the horizontal")
-    lookat_height: float = Field(-0.4, description="[m] relative to the pelvis")
+    distance: float = Field(2.2, gt=0, le=100, description="[m]")
+    azimuth: float = Field(
+        135.0, ge=-360, le=360, description="[deg] from +x about z; 135 is the left rear diagonal"
+    )
+    elevation: float = Field(15.0, ge=-89, le=89, description="[deg] above the horizontal")
+    lookat_height: float = Field(-0.4, ge=-10, le=10, description="[m] relative to the pelvis")
     fovy: float = Field(45.0, gt=0, lt=180)
 
 
@@ -63,8 +76,8 @@ class PixelsObservation(Strict):
     """Camera images, uint8 (C, H, W)."""
 
     type: Literal["pixels"] = "pixels"
-    width: int = Field(64, gt=0)
-    height: int = Field(64, gt=0)
+    width: int = Field(64, gt=0, le=MAX_IMAGE_WIDTH, description="[px]")
+    height: int = Field(64, gt=0, le=MAX_IMAGE_HEIGHT, description="[px]")
     grayscale: bool = True
 
 
@@ -72,6 +85,13 @@ class StateObservation(Strict):
     """Proprioceptive vector (joint positions and velocities, pelvis height and velocity), for fast ablations."""
 
     type: Literal["state"] = "state"
+
+
+def _safe_name(name: str) -> str:
+    try:
+        return check_name(name)
+    except UserError as exc:
+        raise ValueError(str(exc).removeprefix("name: ")) from None
 
 
 def _union(reg: Registry, kind: str) -> Any:
@@ -88,7 +108,10 @@ def recipe_model() -> type[BaseModel]:
 
     reg = registry()
     fields: dict[str, Any] = {
-        "name": (str, Field(description="run name; runs go to runs/<name>/")),
+        "name": (
+            Annotated[str, AfterValidator(_safe_name)],
+            Field(description="run name, a directory name (letters, digits, ._-); runs go to runs/<name>/"),
+        ),
         "description": (str, ""),
         "camera": (CameraConfig, CameraConfig()),
         "observation": (
@@ -170,7 +193,11 @@ def apply_overrides(raw: dict[str, Any], overrides: list[str]) -> dict[str, Any]
             node = node.setdefault(part, {})
             if not isinstance(node, dict):
                 raise RecipeError(f"--set {item!r}: '{part}' is not a mapping")
-        node[leaf] = yaml.safe_load(text)
+        try:
+            node[leaf] = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+            raise RecipeError(f"--set {item!r}: the value is not valid YAML: {problem}") from None
     return out
 
 
@@ -205,7 +232,9 @@ def _fields_at(model: type[BaseModel], loc: tuple[Any, ...], raw: Any) -> tuple[
     for part in loc:
         if isinstance(raw, dict) and part == raw.get("type") and part not in raw:
             continue  # pydantic puts the discriminator value in the path; users never wrote it
-        clean.append(str(part))
+        if part == "[key]":
+            continue  # pydantic's marker for a bad dict key; the path already ends at the key
+        clean.append(f"[{part}]" if isinstance(part, int) else str(part))
         raw = raw.get(part) if isinstance(raw, dict) else None
         current = _descend(current, part, raw)
     names = list(current.model_fields) if isinstance(current, type) and issubclass(current, BaseModel) else []
@@ -234,6 +263,58 @@ def _descend(current: Any, part: Any, raw: Any) -> Any:
     return current
 
 
+def _non_finite(node: Any, path: str = "") -> list[str]:
+    """A line for every infinite or NaN number in the raw recipe (YAML's .inf, .nan), at its field path."""
+    if isinstance(node, float) and not math.isfinite(node):
+        return [f"{path}: must be a finite number (got {node!r})"]
+    if isinstance(node, dict):
+        return [e for k, v in node.items() for e in _non_finite(v, f"{path}.{k}" if path else str(k))]
+    if isinstance(node, list):
+        return [e for i, v in enumerate(node) for e in _non_finite(v, f"{path}[{i}]")]
+    return []
+
+
+def _cross_field(recipe: BaseModel) -> list[str]:
+    """Rules that span fields: the control step is a whole number of physics steps; one actuator per mount."""
+    errors = []
+    c = recipe.control
+    if c.physics_dt > c.dt:
+        errors.append(f"control.physics_dt: {c.physics_dt:g} s is longer than the control step dt {c.dt:g} s")
+    else:
+        ratio = c.dt / c.physics_dt
+        if abs(ratio - round(ratio)) > 1e-6 * ratio:
+            lo, hi = math.floor(ratio) * c.physics_dt, math.ceil(ratio) * c.physics_dt
+            errors.append(
+                f"control.dt: {c.dt:g} s is not a whole multiple of physics_dt {c.physics_dt:g} s "
+                f"({ratio:.4g} physics steps); use e.g. {lo:g} or {hi:g}"
+            )
+    driven: dict[str, str] = {}
+    for name, cfg in recipe.actuators.items():
+        if getattr(type(cfg), "shares_mount", False):
+            continue
+        mounts = cfg.driven_mounts() if hasattr(cfg, "driven_mounts") else []
+        for mount in mounts:
+            if mount in driven:
+                errors.append(
+                    f"actuators.{name}: mount '{mount}' is already driven by actuators.{driven[mount]} "
+                    f"(one actuator per mount and side; a {cfg.type} cannot share one)"
+                )
+            driven.setdefault(mount, name)
+    return errors
+
+
+def _message(err: dict[str, Any]) -> str:
+    """Pydantic's message without its 'Value error, ' prefix."""
+    if err["type"] == "value_error" and "error" in err.get("ctx", {}):
+        return str(err["ctx"]["error"])
+    return err["msg"]
+
+
+def _join(parts: tuple[str, ...]) -> str:
+    """A field path: `actuators.vas.levels[1]`."""
+    return "".join(p if p.startswith("[") or i == 0 else f".{p}" for i, p in enumerate(parts))
+
+
 def _format(exc: ValidationError, model: type[BaseModel], raw: dict[str, Any]) -> list[str]:
     lines = []
     for err in exc.errors():
@@ -241,28 +322,32 @@ def _format(exc: ValidationError, model: type[BaseModel], raw: dict[str, Any]) -
         if err["type"] == "extra_forbidden":
             names, parent = _fields_at(model, loc[:-1], raw)
             key = str(loc[-1])
-            path = ".".join((*parent, key))
+            path = _join((*parent, key))
             lines.append(f"{path}: unknown key; valid keys: {', '.join(names)}{did_you_mean(key, names)}")
             continue
-        path = ".".join(_fields_at(model, loc, raw)[1])
+        path = _join(_fields_at(model, loc, raw)[1])
         if err["type"] == "missing":
             lines.append(f"{path}: required field missing")
         else:
-            lines.append(f"{path}: {err['msg']} (got {err.get('input')!r})")
+            lines.append(f"{path}: {_message(err)} (got {err.get('input')!r})")
     return lines
 
 
 def validate(raw: dict[str, Any], source: str = "<recipe>") -> BaseModel:
     """Validate a merged raw recipe; raise RecipeError with one line per problem."""
     raw = copy.deepcopy(raw)
-    errors = _check_types(raw, registry())
+    errors = _check_types(raw, registry()) + _non_finite(raw)
     if errors:
         raise RecipeError("\n".join(f"{source}: {e}" for e in errors))
     model = recipe_model()
     try:
-        return model.model_validate(raw)
+        recipe = model.model_validate(raw)
     except ValidationError as exc:
         raise RecipeError("\n".join(f"{source}: {e}" for e in _format(exc, model, raw))) from None
+    errors = _cross_field(recipe)
+    if errors:
+        raise RecipeError("\n".join(f"{source}: {e}" for e in errors))
+    return recipe
 
 
 def load(path: str | Path, overrides: list[str] | None = None) -> BaseModel:

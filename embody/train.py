@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 import torch
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field
 from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
@@ -34,21 +34,21 @@ class TrainConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    steps: int = 1_000_000  # env steps; the last episode runs to its end
-    prefill_episodes: int = 40  # random-policy episodes before learning starts (DreamerV2)
-    train_every: int | None = None  # env steps per update; None = the agent's own ``train_every``
-    updates_per_train: int = 1
-    pretrain_updates: int = 1  # updates right after the prefill
-    eval_every: int = 10_000  # env steps between evaluations (greedy policy); 0 = never
-    eval_episodes: int = 1
-    checkpoint_every: int = 10_000  # env steps between checkpoints; a final one is always written
-    log_every: int = 1_000  # env steps between averaged TensorBoard scalars of the update losses
-    seed: int = 0
-    replay_capacity: int = 1_000_000
+    steps: int = Field(1_000_000, gt=0)  # env steps; the last episode runs to its end
+    prefill_episodes: int = Field(40, ge=0)  # random-policy episodes before learning starts (DreamerV2)
+    train_every: int | None = Field(None, gt=0)  # env steps per update; None = the agent's own ``train_every``
+    updates_per_train: int = Field(1, gt=0)
+    pretrain_updates: int = Field(1, ge=0)  # updates right after the prefill
+    eval_every: int = Field(10_000, ge=0)  # env steps between evaluations (greedy policy); 0 = never
+    eval_episodes: int = Field(1, gt=0)
+    checkpoint_every: int = Field(10_000, gt=0)  # env steps between checkpoints; a final one is always written
+    log_every: int = Field(1_000, gt=0)  # env steps between averaged TensorBoard scalars of the update losses
+    seed: int = Field(0, ge=0)
+    replay_capacity: int = Field(1_000_000, gt=0)
     memmap: bool = False  # keep the replay buffer memory-mapped under the run dir instead of in RAM
     save_episodes: bool = True  # write episodes/ep{idx:06d}.npz trajectories
-    keep_checkpoints: int = 1
-    torch_threads: int = 0  # intra-op CPU threads; 0 = torch's default. 1 is fastest for tiny nets on a busy CPU
+    keep_checkpoints: int = Field(2, ge=1)  # 2: a run falls back to the older one if the newest is damaged
+    torch_threads: int = Field(0, ge=0)  # intra-op CPU threads; 0 = torch's default. 1 is fastest for tiny nets on a busy CPU
 
 
 def make_agent(agent_config: Any, observation_spec: Any, action_spec: Any, device: str) -> Any:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import mujoco
+from typing import Annotated, ClassVar
+
 from pydantic import Field
 
 from embody.components import SIDES, BuildContext, ComponentConfig
@@ -11,18 +13,32 @@ from embody.components import SIDES, BuildContext, ComponentConfig
 class ActuatorConfig(ComponentConfig):
     """Levels are the discrete forces [N] or output-shaft torques [N·m] the policy chooses from (right leg)."""
 
-    levels: list[float] = Field(min_length=1)
+    levels: list[Annotated[float, Field(ge=-1e4, le=1e4)]] = Field(min_length=1, max_length=16)
+    # Whether two actuators of this type may drive the same mount on one side; most cannot.
+    shares_mount: ClassVar[bool] = False
+
+    def driven_mounts(self) -> list[str]:
+        """The mounts this actuator drives; the recipe allows one actuator per mount and side."""
+        return []
+
+
+# A joint limit's or end stop's (time constant [s], damping ratio), as MuJoCo's solref.
+Solref = tuple[Annotated[float, Field(gt=0, le=1)], Annotated[float, Field(gt=0, le=10)]]
 
 
 class JointMotorConfig(ActuatorConfig):
     """A torque motor on a joint mount, with its reflected rotor inertia and joint damping."""
 
     mount: str
-    armature: float = Field(ge=0, description="reflected rotor inertia [kg·m²]")
-    damping: float = Field(0.0, ge=0, description="joint viscous damping [N·m·s/rad]")
-    limit_solref: tuple[float, float] | None = Field(
+    armature: float = Field(ge=0, le=100, description="reflected rotor inertia [kg·m²]")
+    damping: float = Field(0.0, ge=0, le=1e4, description="joint viscous damping [N·m·s/rad]")
+    limit_solref: Solref | None = Field(
         None, description="joint-limit (time constant, damping ratio); None keeps the body's"
     )
+
+    def driven_mounts(self) -> list[str]:
+        """The joint the motor drives."""
+        return [self.mount]
 
 
 class JointMotor:

@@ -9,12 +9,12 @@ wire, so negative force pulls, as in MuJoCo's sign convention.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 import mujoco
 from pydantic import Field
 
-from embody.actuators.base import ActuatorConfig
+from embody.actuators.base import ActuatorConfig, Solref
 from embody.components import SIDES, BuildContext
 
 
@@ -28,19 +28,23 @@ class PneumaticSpringConfig(ActuatorConfig):
         description="mounts the wire passes: a site, or a wrap geom with the site of the side it takes, 'geom@site'",
     )
     insertion: str = "vas.insertion"
-    stiffness: float = Field(8000.0, ge=0, description="series spring [N/m]")
-    damping: float = Field(100.0, ge=0, description="series damper [N·s/m]")
-    slack: float = Field(0.0, description="wire length beyond the standing-pose length before it pulls [m]")
-    travel: float = Field(0.08, gt=0, description="piston stroke [m]")
-    piston_mass: float = Field(0.013, gt=0, description="piston and rod mass [kg]")
+    stiffness: float = Field(8000.0, ge=0, le=1e6, description="series spring [N/m]")
+    damping: float = Field(100.0, ge=0, le=1e4, description="series damper [N·s/m]")
+    slack: float = Field(0.0, ge=-0.1, le=0.1, description="wire length beyond the standing-pose length before it pulls [m]")
+    travel: float = Field(0.08, gt=0, le=0.5, description="piston stroke [m]")
+    piston_mass: float = Field(0.013, gt=0, le=10, description="piston and rod mass [kg]")
     piston_armature: float = Field(
-        0.5, ge=0, description="reflected inertia of the cylinder's air and rod [kg]"
+        0.5, ge=0, le=100, description="reflected inertia of the cylinder's air and rod [kg]"
     )
-    piston_damping: float = Field(100.0, ge=0, description="cylinder viscous friction [N·s/m]")
-    limit_solref: tuple[float, float] = Field(
+    piston_damping: float = Field(100.0, ge=0, le=1e4, description="cylinder viscous friction [N·s/m]")
+    limit_solref: Solref = Field(
         (0.002, 1.0), description="end-stop stiffness (time constant, damping ratio)"
     )
-    levels: list[float] = Field([400.0, 0.0, -400.0], min_length=1)
+    levels: list[Annotated[float, Field(ge=-1e4, le=1e4)]] = Field([400.0, 0.0, -400.0], min_length=1, max_length=16)
+
+    def driven_mounts(self) -> list[str]:
+        """The site where the piston sits."""
+        return [self.origin]
 
 
 class PneumaticSpring:

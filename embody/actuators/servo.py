@@ -6,18 +6,18 @@ from typing import Literal
 
 from pydantic import Field
 
-from embody.actuators.base import JointMotor, JointMotorConfig
+from embody.actuators.base import JointMotor, JointMotorConfig, Solref
 
 
 class ServoConfig(JointMotorConfig):
     """The paper gives the armature (22.83 kg·m²) but not the damping, so a recipe must set it (see README)."""
 
     type: Literal["servo"] = "servo"
-    armature: float = Field(22.83, ge=0, description="reflected rotor inertia [kg·m²]")
-    damping: float = Field(ge=0, description="joint viscous damping [N·m·s/rad]; required")
+    armature: float = Field(22.83, ge=0, le=100, description="reflected rotor inertia [kg·m²]")
+    damping: float = Field(ge=0, le=1e4, description="joint viscous damping [N·m·s/rad]; required")
     # MuJoCo scales a limit's stiffness by the joint's inertia: with a 22.83 kg·m² rotor a 20 ms limit still
     # stops 753 N·m within a degree, while a stiffer one turns each stop into a torque spike of thousands N·m.
-    limit_solref: tuple[float, float] | None = Field(
+    limit_solref: Solref | None = Field(
         (0.02, 1.0), description="joint-limit (time constant, damping ratio)"
     )
 

@@ -6,11 +6,11 @@ dorsiflexion +. x points forward, z up, the left leg is at +y.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 import mujoco
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from embody.components import SIDES, ComponentConfig, Mounts
 
@@ -23,32 +23,44 @@ KNEE_FLEX = [0.0, 1.0, 0.0]
 class Segment(ComponentConfig):
     """One link: length between joints, mass, and inertia about the pitch axis at the centre of mass."""
 
-    length: float = Field(gt=0)
-    mass: float = Field(gt=0)
-    inertia: float = Field(gt=0)
+    length: float = Field(gt=0, le=2, description="[m]")
+    mass: float = Field(gt=0, le=100, description="[kg]")
+    inertia: float = Field(gt=0, le=10, description="[kg·m²]")
 
 
 class PlanarBipedConfig(ComponentConfig):
     """Parameters of `planar_biped`; the defaults are the paper's Table 1."""
 
     type: Literal["planar_biped"] = "planar_biped"
-    pelvis_mass: float = Field(2.77, gt=0)
+    pelvis_mass: float = Field(2.77, gt=0, le=1000)
     femur: Segment = Segment(length=0.345, mass=1.4, inertia=1.1e-2)
     tibia: Segment = Segment(length=0.447, mass=0.22, inertia=3.0e-3)
     ankle: Segment = Segment(length=0.036, mass=0.076, inertia=6.1e-5)
     toe: Segment = Segment(length=0.072, mass=0.083, inertia=9.0e-5)
-    hip_width: float = Field(0.16, gt=0, description="lateral distance between the hips [m]")
-    heel: float = Field(0.03, ge=0, description="heel lever behind the ankle axis, GAS insertion [m]")
-    radius: float = Field(0.018, gt=0, description="capsule radius of the leg links [m]")
-    limit_solref: tuple[float, float] = Field(
+    hip_width: float = Field(0.16, gt=0, le=1, description="lateral distance between the hips [m]")
+    heel: float = Field(0.03, ge=0, le=0.2, description="heel lever behind the ankle axis, GAS insertion [m]")
+    radius: float = Field(0.018, gt=0, le=0.1, description="capsule radius of the leg links [m]")
+    limit_solref: tuple[Annotated[float, Field(gt=0, le=1)], Annotated[float, Field(gt=0, le=10)]] = Field(
         (0.005, 1.0), description="joint-limit stiffness (time constant, damping ratio)"
     )
-    joint_range_deg: dict[str, tuple[float, float]] = {
+    joint_range_deg: dict[
+        Literal["hip", "knee", "ankle", "foot"],
+        tuple[Annotated[float, Field(ge=-180, le=180)], Annotated[float, Field(ge=-180, le=180)]],
+    ] = {
         "hip": (-60.0, 100.0),
         "knee": (0.0, 140.0),
         "ankle": (-50.0, 40.0),
         "foot": (-40.0, 60.0),
     }
+
+    @field_validator("joint_range_deg")
+    @classmethod
+    def _ranges(cls, value: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+        """A recipe may give some joints' ranges; the others keep Table 1's. Each range must be lo < hi."""
+        for joint, (lo, hi) in value.items():
+            if lo >= hi:
+                raise ValueError(f"{joint}: the range must be (lower, upper) with lower < upper, got ({lo}, {hi})")
+        return {**cls.model_fields["joint_range_deg"].default, **value}
 
 
 def _inertial(body: mujoco.MjsBody, seg: Segment, com: list[float]) -> None:

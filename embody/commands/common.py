@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from pydantic import BaseModel
 
@@ -25,3 +26,14 @@ def load_recipe(args: argparse.Namespace) -> BaseModel:
     from embody.recipe import load
 
     return load(args.recipe, args.overrides)
+
+
+def compose(recipe: BaseModel, source: str) -> Any:
+    """Build the recipe's model (no rendering); an error it causes is a RecipeError naming `source`."""
+    from embody.errors import RecipeError
+    from embody.sim.compose import build
+
+    try:
+        return build(recipe)
+    except RecipeError as exc:
+        raise RecipeError(f"{source}: {exc}") from None

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from embody.commands.common import add_recipe_arguments, load_recipe
+from embody.commands.common import add_recipe_arguments, compose, load_recipe
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -16,9 +16,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build, compile and write the model; print a one-line summary."""
-    from embody.sim.compose import build
-
-    composed = build(load_recipe(args))
+    composed = compose(load_recipe(args), args.recipe)
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(composed.spec.to_xml())
     m = composed.model

@@ -1,4 +1,8 @@
-"""Check recipe files: each prints `ok` or one line per problem (field path, bad value, valid choices)."""
+"""Check recipe files: each prints `ok` or one line per problem (field path, bad value, valid choices).
+
+Each recipe is validated and then composed into its MuJoCo model (without rendering), so an error that only the
+model can reveal (an unknown mount or via site, a model MuJoCo refuses) is found here too.
+"""
 
 from __future__ import annotations
 
@@ -15,12 +19,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Validate every file; exit 2 if any fails."""
+    from embody.commands.common import compose
     from embody.recipe import load
 
     failures = []
     for path in args.files:
         try:
             recipe = load(path, args.overrides)
+            compose(recipe, path)
         except UserError as exc:
             failures.append(str(exc))
             continue

@@ -14,9 +14,9 @@ class JointSpringConfig(ComponentConfig):
 
     type: Literal["joint_spring"] = "joint_spring"
     mount: str
-    stiffness: float = Field(ge=0, description="[N·m/rad]")
-    damping: float = Field(0.0, ge=0, description="[N·m·s/rad]")
-    rest: float = Field(0.0, description="spring reference angle [rad]")
+    stiffness: float = Field(ge=0, le=1e4, description="[N·m/rad]")
+    damping: float = Field(0.0, ge=0, le=1e3, description="[N·m·s/rad]")
+    rest: float = Field(0.0, ge=-3.1416, le=3.1416, description="spring reference angle [rad]")
 
 
 class JointSpring:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
@@ -14,9 +14,9 @@ class ForwardVelocityConfig(ComponentConfig):
     """`weight: auto` is 1 / (target - v0), so that a step at the target earns exactly 1."""
 
     type: Literal["forward_velocity"] = "forward_velocity"
-    target: float = Field(description="target speed v_d [m/s]")
-    v0: float = Field(0.2, description="speed below which the term is negative [m/s]")
-    weight: float | Literal["auto"] = "auto"
+    target: float = Field(gt=0, le=20, description="target speed v_d [m/s]")
+    v0: float = Field(0.2, ge=-20, le=20, description="speed below which the term is negative [m/s]")
+    weight: Annotated[float, Field(ge=-1e3, le=1e3)] | Literal["auto"] = "auto"
 
     @model_validator(mode="after")
     def _target_above_v0(self) -> ForwardVelocityConfig:

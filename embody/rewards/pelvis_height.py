@@ -14,8 +14,8 @@ class PelvisHeightConfig(ComponentConfig):
     """Threshold z0 [m] and weight w_h."""
 
     type: Literal["pelvis_height"] = "pelvis_height"
-    z0: float = Field(0.7, description="[m] above the ground")
-    weight: float = 1.0
+    z0: float = Field(0.7, ge=0, le=10, description="[m] above the ground")
+    weight: float = Field(1.0, ge=0, le=1e3)
 
 
 class PelvisHeight:

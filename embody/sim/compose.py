@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -11,8 +13,9 @@ import numpy as np
 from pydantic import BaseModel
 
 from embody.components import SIDES, BuildContext, Mounts
+from embody.errors import MountError, RecipeError
 from embody.recipe import CameraConfig
-from embody.registry import registry
+from embody.registry import did_you_mean, registry
 from embody.rewards.base import RewardTerm
 from embody.sim.action_table import ActionTable, ActuatorLevels
 
@@ -86,6 +89,29 @@ def _quat_from_axes(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> list[float]:
     return quat.tolist()
 
 
+def _mount_field(cfg: BaseModel, mount: str) -> str:
+    """The config field (with list index) that names `mount`, e.g. `.route[1]`; '' when none does."""
+    for key, value in cfg.model_dump().items():
+        items = value if isinstance(value, list) else [value]
+        for i, item in enumerate(items):
+            if isinstance(item, str) and mount in item.split("@"):
+                return f".{key}[{i}]" if isinstance(value, list) else f".{key}"
+    return ""
+
+
+@contextmanager
+def _as_recipe_error(path: str, cfg: BaseModel, body: str) -> Iterator[None]:
+    """Turn a component's unknown mount into a RecipeError at its field path, with the body's mounts."""
+    try:
+        yield
+    except MountError as exc:
+        known = exc.known
+        raise RecipeError(
+            f"{path}{_mount_field(cfg, exc.mount)}: body {body} has no mount '{exc.mount}'; mounts: "
+            f"{', '.join(known)}{did_you_mean(exc.mount, known)}"
+        ) from None
+
+
 def _build_components(recipe: BaseModel, spec: mujoco.MjSpec) -> tuple[Any, Any, Mounts, list, list]:
     reg = registry()
     body = reg.get("body", recipe.body.type).factory(recipe.body)
@@ -96,9 +122,11 @@ def _build_components(recipe: BaseModel, spec: mujoco.MjSpec) -> tuple[Any, Any,
     actuators = []
     for name, cfg in recipe.actuators.items():
         component = reg.get("actuator", cfg.type).factory(name, cfg)
-        actuators.append((name, cfg, component, component.build(ctx)))
+        with _as_recipe_error(f"actuators.{name}", cfg, recipe.body.type):
+            actuators.append((name, cfg, component, component.build(ctx)))
     for name, cfg in recipe.passive.items():
-        reg.get("passive", cfg.type).factory(name, cfg).build(ctx)
+        with _as_recipe_error(f"passive.{name}", cfg, recipe.body.type):
+            reg.get("passive", cfg.type).factory(name, cfg).build(ctx)
     rewards = [reg.get("reward", cfg.type).factory(name, cfg) for name, cfg in recipe.rewards.items()]
     return body, terrain, mounts, actuators, rewards
 
@@ -131,6 +159,14 @@ def _stand(model: mujoco.MjModel, terrain: Any, mounts: Mounts, sole: list[int])
     return data.qpos.copy()
 
 
+def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    """Compile the spec; MuJoCo's refusal (a recipe no model can honour) is a RecipeError."""
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        raise RecipeError(f"the recipe's model does not compile: {str(exc).splitlines()[0]}") from None
+
+
 def build(recipe: BaseModel) -> Composed:
     """Build and compile the recipe's model; pneumatic wires get their rest length on the standing pose."""
     spec = mujoco.MjSpec()
@@ -138,7 +174,7 @@ def build(recipe: BaseModel) -> Composed:
     _scene(spec, recipe.control.physics_dt)
     body, terrain, mounts, actuators, rewards = _build_components(recipe, spec)
     _camera(spec, recipe.camera, body.standing_height())
-    model = spec.compile()
+    model = _compile(spec)
     sole = {side: [model.geom(n).id for n in mounts.get(side, "sole").split()] for side in SIDES}
     stand = _stand(model, terrain, mounts, sole["r"] + sole["l"])
     data = mujoco.MjData(model)
@@ -151,7 +187,7 @@ def build(recipe: BaseModel) -> Composed:
         if calibrate is not None:
             calibrate(spec, model, data)
     spec.add_key(name="stand", qpos=stand.tolist())
-    model = spec.compile()
+    model = _compile(spec)
     levels = [
         ActuatorLevels(name, tuple(cfg.levels), tuple(model.actuator(n).id for n in names))
         for name, cfg, _, names in actuators

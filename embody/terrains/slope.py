@@ -19,7 +19,7 @@ class SlopeConfig(ComponentConfig):
 
     type: Literal["slope"] = "slope"
     angle: float = Field(0.0, ge=-30, le=30, description="[deg], negative descends")
-    friction: float = Field(1.0, gt=0)
+    friction: float = Field(1.0, gt=0, le=10)
 
 
 class Slope:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 SIZES: dict[str, dict[str, int]] = {
     # tiny: for tests and the CPU quick-start; small enough for ~0.1 s updates on 2 cores.
@@ -29,40 +29,40 @@ class DreamerV2Config(BaseModel):
     size: Literal["tiny", "dmc", "paper"] = "tiny"
 
     # Architecture (None = take it from the size preset).
-    deter: int | None = None
-    hidden: int | None = None
-    stoch: int | None = None
-    classes: int | None = None
-    cnn_depth: int | None = None
-    mlp_units: int | None = None
-    mlp_layers: int | None = None
+    deter: int | None = Field(None, gt=0, le=8192)
+    hidden: int | None = Field(None, gt=0, le=8192)
+    stoch: int | None = Field(None, gt=0, le=8192)
+    classes: int | None = Field(None, gt=0, le=8192)
+    cnn_depth: int | None = Field(None, gt=0, le=8192)
+    mlp_units: int | None = Field(None, gt=0, le=8192)
+    mlp_layers: int | None = Field(None, gt=0, le=8192)
 
     # World model loss.
-    kl_balance: float = 0.8
-    kl_free: float = 1.0  # nats, applied to the KL summed over the categoricals
-    kl_scale: float = 0.1
-    reward_scale: float = 1.0
-    discount_scale: float = 5.0  # DreamerV2 Atari loss scale of the discount head
-    image_scale: float = 1.0
+    kl_balance: float = Field(0.8, ge=0, le=1)
+    kl_free: float = Field(1.0, ge=0)  # nats, applied to the KL summed over the categoricals
+    kl_scale: float = Field(0.1, ge=0)
+    reward_scale: float = Field(1.0, ge=0)
+    discount_scale: float = Field(5.0, ge=0)  # DreamerV2 Atari loss scale of the discount head
+    image_scale: float = Field(1.0, ge=0)
 
     # Behaviour.
-    discount: float = 0.99
-    discount_lambda: float = 0.95
-    horizon: int = 15
-    actor_entropy: float = 1e-3
+    discount: float = Field(0.99, gt=0, le=1)
+    discount_lambda: float = Field(0.95, ge=0, le=1)
+    horizon: int = Field(15, gt=0, le=1000)
+    actor_entropy: float = Field(1e-3, ge=0)
     actor_grad: Literal["reinforce"] = "reinforce"
-    slow_critic_update: int = 100  # copy the critic into the slow target every N updates
+    slow_critic_update: int = Field(100, gt=0)  # copy the critic into the slow target every N updates
 
     # Optimisation.
-    model_lr: float = 2e-4
-    actor_lr: float = 4e-5
-    critic_lr: float = 1e-4
-    adam_eps: float = 1e-5
-    grad_clip: float = 100.0
-    weight_decay: float = 1e-6
-    batch_size: int = 16
-    batch_length: int = 50
-    train_every: int = 5  # one update every N env steps
+    model_lr: float = Field(2e-4, gt=0, le=1)
+    actor_lr: float = Field(4e-5, gt=0, le=1)
+    critic_lr: float = Field(1e-4, gt=0, le=1)
+    adam_eps: float = Field(1e-5, gt=0)
+    grad_clip: float = Field(100.0, gt=0)
+    weight_decay: float = Field(1e-6, ge=0)
+    batch_size: int = Field(16, gt=0, le=4096)
+    batch_length: int = Field(50, ge=2, le=1000)
+    train_every: int = Field(5, gt=0)  # one update every N env steps
 
     precision: Literal["bf16", "fp32"] = "bf16"
 
