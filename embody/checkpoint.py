@@ -12,6 +12,7 @@ import os
 import random
 import shutil
 import subprocess
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -21,6 +22,7 @@ import numpy as np
 import torch
 
 from embody import __version__
+from embody.errors import RunError
 
 
 def _rng_state() -> dict[str, Any]:
@@ -54,28 +56,94 @@ def save_checkpoint(root: Path, agent: Any, replay: Any, counters: dict[str, Any
     return root / name
 
 
+def checkpoint_dirs(root: Path) -> list[Path]:
+    """Complete checkpoint directories, newest first: the one ``root/latest`` points at, then the others."""
+    if not root.is_dir():
+        return []
+    found = sorted((p for p in root.iterdir() if p.is_dir() and not p.name.endswith(".tmp")), reverse=True)
+    try:
+        target = root / (root / "latest").read_text().strip()
+    except (OSError, UnicodeDecodeError):  # no pointer yet, or a damaged one: the newest directory stands in
+        return found
+    return [target, *(p for p in found if p != target)] if target in found else found
+
+
 def latest_checkpoint(root: Path) -> Path | None:
-    """The checkpoint directory ``root/latest`` points at, or None before the first checkpoint."""
-    pointer = root / "latest"
-    return root / pointer.read_text().strip() if pointer.exists() else None
+    """The newest checkpoint directory (the one ``root/latest`` points at), or None before the first one."""
+    found = checkpoint_dirs(root)
+    return found[0] if found else None
+
+
+def read_state(path: Path, map_location: str = "cpu") -> dict[str, Any]:
+    """The agent state, counters and RNG states of checkpoint directory ``path``; a RunError if unreadable."""
+    file = path / "state.pt"
+    try:
+        state = torch.load(file, weights_only=False, map_location=map_location)  # resumable on another device
+    except FileNotFoundError:
+        raise RunError(f"{file}: missing") from None
+    except Exception as exc:  # torch raises many types for a truncated or corrupt file
+        raise RunError(f"{file}: unreadable checkpoint ({type(exc).__name__}: {_first_line(exc)})") from None
+    if not isinstance(state, dict) or not {"agent", "counters", "rng"} <= state.keys():
+        raise RunError(f"{file}: not an embody checkpoint (expected agent, counters and rng)")
+    return state
+
+
+def _first_line(exc: BaseException) -> str:
+    return (str(exc).strip().splitlines() or [""])[0][:200]
+
+
+def _fall_back(error: str, older: list[Path]) -> None:
+    """Say, in one line, that a damaged checkpoint is skipped for the next older one."""
+    then = f"; falling back to {older[0].name}" if older else ""
+    print(f"warning: {error}{then}", file=sys.stderr)
+
+
+def newest_state(root: Path, map_location: str = "cpu") -> tuple[Path, dict[str, Any]]:
+    """The newest readable checkpoint's directory and state; damaged newer ones are skipped with a warning."""
+    found = checkpoint_dirs(root)
+    errors = []
+    for i, path in enumerate(found):
+        try:
+            return path, read_state(path, map_location)
+        except RunError as exc:
+            errors.append(str(exc))
+            _fall_back(str(exc), found[i + 1 :])
+    raise RunError(f"{root}: no readable checkpoint" + (f" ({'; '.join(errors)})" if errors else ""))
 
 
 def load_checkpoint(root: Path, agent: Any, replay: Any) -> dict[str, Any]:
-    """Restore the checkpoint ``root/latest`` points at into ``agent`` and ``replay``; return its counters."""
-    path = latest_checkpoint(root)
-    state = torch.load(path / "state.pt", weights_only=False, map_location="cpu")  # resumable on another device
-    agent.load_state_dict(state["agent"])
-    replay.loads(path / "replay")
-    _set_rng_state(state["rng"])
-    return dict(state["counters"])
+    """Restore the newest readable checkpoint into ``agent`` and ``replay``; return its counters.
+
+    A checkpoint whose state or replay cannot be read (truncated, corrupt) is skipped, with a warning naming the
+    file, for the next older one (``train.keep_checkpoints`` keeps two by default)."""
+    found = checkpoint_dirs(root)
+    errors = []
+    for i, path in enumerate(found):
+        try:
+            state = read_state(path)
+            agent.load_state_dict(state["agent"])
+            try:
+                replay.loads(path / "replay")
+            except Exception as exc:  # a damaged replay is as unusable as a damaged state
+                raise RunError(f"{path / 'replay'}: unreadable replay buffer ({type(exc).__name__}: "
+                               f"{_first_line(exc)})") from None  # fmt: skip
+        except RunError as exc:
+            errors.append(str(exc))
+            _fall_back(str(exc), found[i + 1 :])
+            continue
+        _set_rng_state(state["rng"])
+        return dict(state["counters"])
+    raise RunError(f"{root}: no readable checkpoint" + (f" ({'; '.join(errors)})" if errors else ""))
 
 
 def saved_replay_capacity(root: Path) -> int | None:
-    """The replay capacity of the checkpoint ``root/latest`` points at, or None without one."""
-    path = latest_checkpoint(root)
-    if path is None:
-        return None
-    return int(json.loads((path / "replay" / "replay.json").read_text())["capacity"])
+    """The replay capacity of the newest checkpoint whose replay.json reads, or None without one."""
+    for path in checkpoint_dirs(root):
+        try:
+            return int(json.loads((path / "replay" / "replay.json").read_text())["capacity"])
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+    return None
 
 
 def read_rows(path: Path, keep: Callable[[dict[str, str]], bool] | None = None) -> list[dict[str, str]]:

@@ -1,6 +1,6 @@
 """Evaluate a trained run: its final policy, trained on level ground, on each slope (the paper's Fig. 8).
 
-Writes RUN_DIR/eval/: slope{angle:+g}/ep{n:03d}.npz trajectories, summary.csv (slope, episode, distance,
+Writes RUN_DIR/eval/ (every name from `embody.rundir`): slope{angle:+g}/ep{n:03d}.npz trajectories, summary.csv (slope, episode, distance,
 energy_kj, positive_work_kj, return), frames for the snapshot strip, the world model's open-loop predictions,
 and with `video` an mp4 per slope.
 """
@@ -12,13 +12,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
 
 from embody.analysis.summary import episode_summary
-from embody.checkpoint import latest_checkpoint
+from embody.checkpoint import newest_state
 from embody.envs.torchrl import make_env
 from embody.episode import run_episode
 from embody.recipe import load
+from embody.rundir import RunDir, open_run
 from embody.train import make_agent
 
 SNAPSHOT_EVERY = 5  # control steps between stored snapshot frames (0.25 s)
@@ -26,16 +26,13 @@ FRAME_SIZE = (128, 160)  # multiples of 16, as video codecs want
 
 
 def load_agent(run_dir: Path, env: Any, device: str = "cpu") -> Any:
-    """The run's agent with the weights of its latest checkpoint."""
-    recipe = load(run_dir / "recipe.resolved.yaml")
+    """The run's agent with the weights of its newest readable checkpoint (a damaged newer one is skipped)."""
+    run = RunDir(Path(run_dir))
+    recipe = load(run.recipe)
     agent = make_agent(recipe.agent, env.observation_spec, env.action_spec, device)
-    state = torch.load(latest_checkpoint(run_dir / "checkpoints") / "state.pt", weights_only=False, map_location=device)
+    _, state = newest_state(run.checkpoints, map_location=device)
     agent.load_state_dict(state["agent"])
     return agent
-
-
-def _slope_dir(angle: float) -> str:
-    return f"slope{angle:+g}"
 
 
 def _episode(env: Any, agent: Any, obs_key: str, every: int | None) -> tuple[Any, list[np.ndarray]]:
@@ -60,16 +57,16 @@ def evaluate(
     """Run the final policy greedily on each slope; return the eval directory."""
     from embody.analysis.media import write_video
 
-    run_dir = Path(run_dir)
-    out = run_dir / "eval"
+    run = open_run(run_dir)
+    out = run.eval
     out.mkdir(exist_ok=True)
     rows = []
     agent = None
     for angle in slopes:
-        env = make_env(run_dir / "recipe.resolved.yaml", [f"terrain.angle={angle}"], seed=seed)
-        agent = agent or load_agent(run_dir, env, device)
+        env = make_env(run.recipe, [f"terrain.angle={angle}"], seed=seed)
+        agent = agent or load_agent(run.path, env, device)
         obs_key = "pixels" if "pixels" in env.observation_spec.keys() else "observation"
-        folder = out / _slope_dir(angle)
+        folder = run.slope(angle)
         folder.mkdir(exist_ok=True)
         for n in range(episodes):
             every = (1 if video else SNAPSHOT_EVERY if angle == 0 else None) if n == 0 else None
@@ -79,24 +76,24 @@ def evaluate(
             rows.append({"slope": angle, "episode": n, **episode_summary(arrays)})
             if video and n == 0:
                 write_video(
-                    np.stack(frames), out / f"{_slope_dir(angle)}.mp4", fps=round(1 / env.control_dt), scale=1
+                    np.stack(frames), run.slope_video(angle), fps=round(1 / env.control_dt), scale=1
                 )
             if angle == 0 and n == 0:
                 snapshots = np.stack(frames[:: SNAPSHOT_EVERY // every])
                 np.savez_compressed(
-                    out / "frames_slope+0.npz", frames=snapshots, dt=env.control_dt * SNAPSHOT_EVERY
+                    run.snapshots, frames=snapshots, dt=env.control_dt * SNAPSHOT_EVERY
                 )
                 if obs_key == "pixels" and hasattr(agent, "world_model"):
-                    _openloop(agent, ep, out)
+                    _openloop(agent, ep, run.openloop)
         env.close()
-    with open(out / "summary.csv", "w", newline="") as f:
+    with open(run.eval_summary, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     return out
 
 
-def _openloop(agent: Any, ep: Any, out: Path, context: int = 5, length: int = 50) -> None:
+def _openloop(agent: Any, ep: Any, path: Path, context: int = 5, length: int = 50) -> None:
     from embody.agents.dreamerv2.openloop import openloop
 
     obs, prev_action, *_ = ep.replay_rows()
@@ -104,5 +101,5 @@ def _openloop(agent: Any, ep: Any, out: Path, context: int = 5, length: int = 50
         agent.world_model, obs[:length], prev_action[:length], agent.num_actions, context
     )
     np.savez_compressed(
-        out / "openloop.npz", real=real[:, 0].numpy(), imagined=imagined[:, 0].numpy(), context=context
+        path, real=real[:, 0].numpy(), imagined=imagined[:, 0].numpy(), context=context
     )

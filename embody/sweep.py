@@ -33,8 +33,10 @@ class Job:
     overrides: tuple[str, ...]
 
     def run_dir(self, out: str | Path) -> Path:
-        """Where `embody run` writes this job."""
-        return Path(out) / self.name / f"seed{self.seed}"
+        """Where `embody run` writes this job (refused if it would leave `out`)."""
+        from embody.rundir import make
+
+        return make(out, self.name, self.seed).path
 
     def argv(self, extra: list[str]) -> list[str]:
         """The `embody run` arguments of this job."""
@@ -49,6 +51,7 @@ def _suffix(key: str, value: Any) -> str:
 def plan(recipes: list[Path], seeds: list[int], grid: dict[str, list[Any]], common: list[str]) -> list[Job]:
     """Every recipe x grid point x seed; a grid point renames the run, e.g. passive_walk_target2.5."""
     from embody.recipe import load
+    from embody.rundir import check_name
 
     jobs = []
     keys = list(grid)
@@ -57,6 +60,7 @@ def plan(recipes: list[Path], seeds: list[int], grid: dict[str, list[Any]], comm
         for values in itertools.product(*(grid[k] for k in keys)):
             point = [f"{k}={v}" for k, v in zip(keys, values, strict=True)]
             run_name = "_".join([name, *(_suffix(k, v) for k, v in zip(keys, values, strict=True))])
+            check_name(run_name, f"--grid {', '.join(point)}: run name")
             if point:
                 point.append(f"name={run_name}")
             jobs.extend(Job(path, run_name, seed, (*common, *point)) for seed in seeds)

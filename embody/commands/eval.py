@@ -23,18 +23,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Check the run dir, then evaluate."""
-    from embody.evaluate import evaluate
+    """Check the run dir and the slopes, then evaluate."""
+    import math
 
-    if (
-        not (args.run_dir / "recipe.resolved.yaml").is_file()
-        or not (args.run_dir / "checkpoints" / "latest").is_file()
-    ):
-        raise UserError(
-            f"{args.run_dir}: not a run directory with a checkpoint (expected recipe.resolved.yaml and checkpoints/)"
-        )
+    from embody.checkpoint import latest_checkpoint
+    from embody.evaluate import evaluate
+    from embody.rundir import open_run
+
+    run_dir = open_run(args.run_dir)
+    if latest_checkpoint(run_dir.checkpoints) is None:
+        raise UserError(f"{args.run_dir}: no checkpoint in {run_dir.checkpoints} (has the run started training?)")
     if args.episodes < 1:
         raise UserError(f"--episodes must be at least 1, got {args.episodes}")
+    bad = [a for a in args.slopes if not math.isfinite(a)]
+    if bad:
+        raise UserError(f"--slopes: {bad[0]} is not a finite angle in degrees")
     out = evaluate(args.run_dir, args.slopes, args.episodes, args.video, args.device, args.seed)
     for line in (out / "summary.csv").read_text().splitlines():
         print(line)

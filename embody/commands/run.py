@@ -8,11 +8,10 @@ saves a checkpoint first. Full scale on a GPU is `--device cuda --size paper`.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import torch
 
-from embody.commands.common import add_recipe_arguments
+from embody.commands.common import add_recipe_arguments, compose
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -42,6 +41,7 @@ def resolve_device(name: str) -> str:
 def run(args: argparse.Namespace) -> int:
     """Load the recipe, apply the flags, and train (or resume) its run directory."""
     from embody import recipe as recipes
+    from embody import rundir
     from embody.envs.torchrl import make_env
     from embody.train import train
 
@@ -53,8 +53,9 @@ def run(args: argparse.Namespace) -> int:
     if args.seed is not None:
         overrides.append(f"train.seed={args.seed}")
     recipe = recipes.load(args.recipe, overrides)
+    compose(recipe, args.recipe)  # every recipe error surfaces before the run directory is touched
     device = resolve_device(args.device)
-    run_dir = Path(args.out) / recipe.name / f"seed{recipe.train.seed}"
+    run_dir = rundir.make(args.out, recipe.name, recipe.train.seed).path
 
     def env_factory():  # the physics runs on the CPU whatever the learner's device
         return make_env(recipe, device="cpu")
