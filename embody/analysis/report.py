@@ -257,12 +257,12 @@ def _slopes(rep: _Report, groups: dict[str, list[Run]]) -> None:
     by_speed: dict[float, dict[str, list[Run]]] = {}
     for name, runs in groups.items():
         by_speed.setdefault(runs[0].speed, {})[name] = runs
-    distances: dict[tuple[str, str, int], list[float]] = {}
+    distances: dict[tuple[str, str, float], list[float]] = {}
     for speed, speed_groups in by_speed.items():
-        bands: dict[tuple[str, int], slopes.Band] = {}
+        bands: dict[tuple[str, float], slopes.Band] = {}
         bodies = {}
         for name, runs in speed_groups.items():
-            traces: dict[int, list[np.ndarray]] = {}
+            traces: dict[float, list[np.ndarray]] = {}
             dt = runs[0].dt
             for run in runs:
                 for angle, files in run.eval_slopes().items():

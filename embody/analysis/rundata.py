@@ -6,7 +6,11 @@ This is the only analysis module that reads files; the others take the arrays it
 from __future__ import annotations
 
 import csv
+import io
 import re
+import sys
+import zipfile
+import zlib
 from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property
@@ -17,6 +21,7 @@ import numpy as np
 import yaml
 
 from embody.errors import RunError
+from embody.rundir import RunDir
 
 RECIPE_FILE = "recipe.resolved.yaml"
 METRICS_FILE = "metrics.csv"
@@ -55,18 +60,76 @@ def target_speed(recipe: dict[str, Any]) -> float:
 
 
 def read_metrics(path: Path) -> dict[str, np.ndarray]:
-    """metrics.csv as one float array per column (empty cells are NaN)."""
-    with path.open(newline="", encoding="utf-8") as fh:
-        rows = list(csv.DictReader(fh))
-    if not rows:
+    """metrics.csv as one float array per column (empty cells are NaN).
+
+    A last row cut mid-line (a run killed while writing it) is left out with a one-line warning; any other
+    malformed row is a RunError naming the file and the line."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RunError(f"{path}: unreadable ({type(exc).__name__})") from None
+    lines = text.splitlines(keepends=True)
+    if lines and not lines[-1].endswith("\n") and len(lines) > 1:
+        print(f"warning: {path}: line {len(lines)} is cut off mid-line (interrupted write?); left out", file=sys.stderr)
+        lines = lines[:-1]
+    rows = list(csv.reader(io.StringIO("".join(lines))))
+    if len(rows) < 2:
         return {}
-    return {key: np.array([float(r[key]) if r[key] not in ("", None) else np.nan for r in rows]) for key in rows[0]}
+    header, body = rows[0], rows[1:]
+    values = np.full((len(body), len(header)), np.nan)
+    for n, row in enumerate(body):
+        if len(row) != len(header):
+            raise RunError(f"{path}: line {n + 2} has {len(row)} fields, the header {len(header)}")
+        for k, cell in enumerate(row):
+            if cell != "":
+                try:
+                    values[n, k] = float(cell)
+                except ValueError:
+                    raise RunError(f"{path}: line {n + 2}, column {header[k]}: not a number ({cell!r})") from None
+    return {key: values[:, k] for k, key in enumerate(header)}
+
+
+# Trailing shapes of the per-step arrays of an episode file (None: any size); all share the first axis, T.
+EPISODE_ARRAYS: dict[str, tuple[int | None, ...]] = {
+    "joint_angles": (None,),
+    "foot_joint": (2,),
+    "foot_angle": (2,),
+    "pelvis": (3,),
+    "work_abs": (None,),
+    "work_pos": (None,),
+    "contacts": (2,),
+    "reward": (),
+    "action": (),
+}
+
+
+def _check_episode(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """RunError naming the file and the array when an episode's arrays have the wrong shapes."""
+    steps = None
+    for key, array in arrays.items():
+        trailing = EPISODE_ARRAYS.get(key, () if key.startswith("reward_terms/") else None)
+        if trailing is None:
+            continue
+        expected = "(T" + "".join(f", {d if d is not None else 'n'}" for d in trailing) + ")"
+        if array.ndim != 1 + len(trailing) or any(d is not None and d != n for d, n in zip(trailing, array.shape[1:])):
+            raise RunError(f"{path}: '{key}' has shape {array.shape}, expected {expected}")
+        if steps is not None and array.shape[0] != steps[1]:
+            raise RunError(f"{path}: '{key}' has {array.shape[0]} steps, '{steps[0]}' has {steps[1]}")
+        steps = steps or (key, array.shape[0])
+    if "dt" in arrays and (arrays["dt"].size != 1 or not float(arrays["dt"]) > 0):
+        raise RunError(f"{path}: 'dt' must be one positive number, got shape {arrays['dt'].shape}")
 
 
 def load_npz(path: Path) -> dict[str, np.ndarray]:
-    """An episode file as a plain dict of arrays (loaded eagerly, so the file is closed)."""
-    with np.load(path) as data:
-        return {key: data[key] for key in data.files}
+    """An npz file as a plain dict of arrays (loaded eagerly, so the file is closed); an episode's shapes are
+    checked. A damaged file, or arrays of the wrong shape, are a RunError naming the file."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {key: data[key] for key in data.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, KeyError) as exc:
+        raise RunError(f"{path}: unreadable npz ({type(exc).__name__}: {str(exc).splitlines()[0][:120]})") from None
+    _check_episode(path, arrays)
+    return arrays
 
 
 def read_losses(tb_dir: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -134,15 +197,9 @@ class Run:
         rows = np.flatnonzero(self.metrics.get("episode", np.array([])) == index)
         return float(self.metrics["env_step"][rows[0]]) if rows.size else float(index)
 
-    def eval_slopes(self) -> dict[int, list[Path]]:
-        """eval/slope{±d}/ep*.npz files by slope angle in degrees."""
-        slopes = {}
-        for folder in sorted((self.path / "eval").glob("slope*")):
-            match = re.fullmatch(r"slope([+-]?\d+)", folder.name)
-            files = sorted(folder.glob("ep*.npz"))
-            if match and folder.is_dir() and files:
-                slopes[int(match.group(1))] = files
-        return slopes
+    def eval_slopes(self) -> dict[float, list[Path]]:
+        """eval/slope{±g}/ep*.npz files by slope angle in degrees, fractional slopes (slope-2.5) included."""
+        return RunDir(self.path).eval_slopes()
 
 
 def load_run(path: Path) -> Run:

@@ -55,7 +55,7 @@ def x_band(traces: Sequence[np.ndarray], dt: float) -> Band:
     return Band(np.arange(length) * dt, padded.mean(axis=0), sd, len(traces))
 
 
-def plot_slopes(bands: Mapping[tuple[str, int], Band], bodies: Mapping[str, str], title: str = "") -> Figure:
+def plot_slopes(bands: Mapping[tuple[str, float], Band], bodies: Mapping[str, str], title: str = "") -> Figure:
     """One panel per non-level slope: each group's slope band (solid) against its level band (dashed).
 
     `bands` maps (group, slope in deg) to a band, slope 0 being level ground; `bodies` maps a group to its body
@@ -71,10 +71,10 @@ def plot_slopes(bands: Mapping[tuple[str, int], Band], bodies: Mapping[str, str]
                 band = bands.get((group, angle))
                 if band is None:
                     continue
-                label = f"{group}, {'level' if angle == 0 else f'{angle:+d}°'} (n={band.n})"
+                label = f"{group}, {'level' if angle == 0 else f'{angle:+g}°'} (n={band.n})"
                 ax.plot(band.t, band.mean, style, color=colour, label=label)
                 ax.fill_between(band.t, band.mean - band.sd, band.mean + band.sd, color=colour, alpha=0.15)
-        ax.set(title=f"slope {slope:+d}°", xlabel="time (s)")
+        ax.set(title=f"slope {slope:+g}°", xlabel="time (s)")
         ax.legend(fontsize=7, loc="upper left")
     axes[0][0].set_ylabel("pelvis x (m)")
     fig.suptitle(title)
@@ -82,10 +82,10 @@ def plot_slopes(bands: Mapping[tuple[str, int], Band], bodies: Mapping[str, str]
     return fig
 
 
-def distance_table_markdown(distances: Mapping[tuple[str, str, int], Sequence[float]]) -> str:
+def distance_table_markdown(distances: Mapping[tuple[str, str, float], Sequence[float]]) -> str:
     """Markdown table of distance mean ± sd per (group, body, slope), one distance per trial."""
     lines = ["| group | body | slope (deg) | trials | distance (m) |", "|---|---|---|---|---|"]
     for (group, body, slope), values in sorted(distances.items()):
         mean, sd = mean_sd(values)
-        lines.append(f"| {group} | {body} | {slope:+d} | {len(values)} | {mean:.2f} ± {sd:.2f} |")
+        lines.append(f"| {group} | {body} | {slope:+g} | {len(values)} | {mean:.2f} ± {sd:.2f} |")
     return "\n".join(lines)
