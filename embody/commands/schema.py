@@ -1,4 +1,7 @@
-"""Write the JSON Schema of recipes, including the component types of the installed plugins."""
+"""Write the JSON Schema of recipes for editors, with the installed plugins' component types.
+
+Recipes that use `extends:` validate against it as partial recipes; `embody validate` is the full check.
+"""
 
 from __future__ import annotations
 
@@ -15,9 +18,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print or write the schema."""
-    from embody.recipe import recipe_model
+    from embody.recipe import json_schema
 
-    text = json.dumps(recipe_model().model_json_schema(), indent=2)
+    text = json.dumps(json_schema(), indent=2)
     if args.output:
         args.output.write_text(text + "\n")
     else:
