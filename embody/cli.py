@@ -24,5 +24,6 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(modules[args.command].run(args) or 0)
     except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        for line in str(exc).splitlines() or [""]:
+            print(line if line.startswith("error: ") else f"error: {line}", file=sys.stderr)
         return 2

@@ -291,8 +291,13 @@ def _fields_at(model: type[BaseModel], loc: tuple[Any, ...], raw: Any) -> tuple[
             continue  # pydantic puts the discriminator value in the path; users never wrote it
         if part == "[key]":
             continue  # pydantic's marker for a bad dict key; the path already ends at the key
+        if isinstance(part, str) and raw is not None and not isinstance(raw, dict | list):
+            continue  # a union member's tag (`constrained-float`, `literal['auto']`) below a plain value
         clean.append(f"[{part}]" if isinstance(part, int) else str(part))
-        raw = raw.get(part) if isinstance(raw, dict) else None
+        if isinstance(raw, list) and isinstance(part, int) and part < len(raw):
+            raw = raw[part]
+        else:
+            raw = raw.get(part) if isinstance(raw, dict) else None
         current = _descend(current, part, raw)
     names = list(current.model_fields) if isinstance(current, type) and issubclass(current, BaseModel) else []
     return names, tuple(clean)
@@ -373,21 +378,24 @@ def _join(parts: tuple[str, ...]) -> str:
 
 
 def _format(exc: ValidationError, model: type[BaseModel], raw: dict[str, Any]) -> list[str]:
-    lines = []
+    """One line per field; a value that fails every member of a union gets their messages joined by 'or'."""
+    found: dict[str, tuple[list[str], str]] = {}  # path -> (messages, the ' (got ...)' tail)
     for err in exc.errors():
         loc = err["loc"]
         if err["type"] == "extra_forbidden":
             names, parent = _fields_at(model, loc[:-1], raw)
             key = str(loc[-1])
             path = _join((*parent, key))
-            lines.append(f"{path}: unknown key; valid keys: {', '.join(names)}{did_you_mean(key, names)}")
+            found[path] = ([f"unknown key; valid keys: {', '.join(names)}{did_you_mean(key, names)}"], "")
             continue
         path = _join(_fields_at(model, loc, raw)[1])
         if err["type"] == "missing":
-            lines.append(f"{path}: required field missing")
+            found[path] = (["required field missing"], "")
         else:
-            lines.append(f"{path}: {_message(err)} (got {err.get('input')!r})")
-    return lines
+            messages, _ = found.setdefault(path, ([], ""))
+            messages.append(_message(err))
+            found[path] = (messages, f" (got {err.get('input')!r})")
+    return [f"{path}: {' or '.join(messages)}{tail}" for path, (messages, tail) in found.items()]
 
 
 def validate(raw: dict[str, Any], source: str = "<recipe>") -> BaseModel:
