@@ -14,6 +14,7 @@ import numpy as np
 import yaml
 
 from embody.analysis.summary import episode_summary
+from embody.rundir import slope_name
 
 DT = 0.05
 STEPS = 500
@@ -91,7 +92,7 @@ def make_run(
     energy_w: float,
     n_episodes: int = 8,
     loss_tags: tuple[str, ...] = ("train/rec_loss", "train/reward_loss", "train/kl_loss", "train/kl"),
-    slope_speed: dict[int, float] | None = None,
+    slope_speed: dict[float, float] | None = None,
     media: bool = True,
 ) -> Path:
     """Write `root/<body>_<gait>/seed<seed>/` with recipe, metrics, episodes, TensorBoard losses and eval/."""
@@ -118,7 +119,7 @@ def make_run(
     _write_losses(run / "tb", list(loss_tags), n=20)
     summary = []
     for slope, speed in (slope_speed or {-5: target, -3: target, 0: target, 3: target}).items():
-        folder = run / "eval" / f"slope{slope:+d}"
+        folder = run / "eval" / slope_name(slope)
         folder.mkdir(parents=True)
         for ep in range(2):
             data = gait_episode(period, speed, energy_w, seed=seed * 1000 + ep)

@@ -1,0 +1,65 @@
+"""`embody schema` serves editors: every shipped recipe validates against the written JSON Schema, typos do not."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import jsonschema
+import pytest
+import yaml
+from conftest import PRESETS, ROOT
+
+from embody.cli import main
+
+
+def _recipes() -> list[Path]:
+    """Shipped recipes: presets (runs, ablations) and plugin recipes; sweep files (a `recipes:` list) are not."""
+    files = sorted([*PRESETS.rglob("*.yaml"), *(ROOT / "plugins").rglob("*.yaml")])
+    return [f for f in files if "recipes" not in (yaml.safe_load(f.read_text()) or {})]
+
+
+@pytest.fixture(scope="module")
+def validator(tmp_path_factory: pytest.TempPathFactory) -> jsonschema.Draft202012Validator:
+    path = tmp_path_factory.mktemp("schema") / "recipe.schema.json"
+    assert main(["schema", "-o", str(path)]) == 0
+    schema = json.loads(path.read_text())
+    jsonschema.Draft202012Validator.check_schema(schema)
+    return jsonschema.Draft202012Validator(schema)
+
+
+def _errors(validator: jsonschema.Draft202012Validator, recipe: dict) -> list[str]:
+    return [f"{'.'.join(map(str, e.absolute_path))}: {e.message}" for e in validator.iter_errors(recipe)]
+
+
+def test_the_shipped_recipes_include_extends_recipes() -> None:
+    recipes = _recipes()
+    assert len(recipes) >= 7
+    assert sum("extends" in yaml.safe_load(f.read_text()) for f in recipes) >= 3
+
+
+@pytest.mark.parametrize("path", _recipes(), ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_shipped_recipe_validates(validator: jsonschema.Draft202012Validator, path: Path) -> None:
+    assert _errors(validator, yaml.safe_load(path.read_text())) == []
+
+
+@pytest.mark.parametrize("name", ["passive_walk.yaml", "ablations/springs_servo_hip.yaml"])
+def test_a_misspelt_type_fails(validator: jsonschema.Draft202012Validator, name: str) -> None:
+    recipe = yaml.safe_load((PRESETS / name).read_text())
+    assert _errors(validator, recipe) == []
+    bad = copy.deepcopy(recipe)
+    bad["actuators"]["hip"]["type"] = "sevro"
+    assert _errors(validator, bad)
+
+
+def test_a_complete_recipe_must_be_complete_and_a_partial_one_need_not(
+    validator: jsonschema.Draft202012Validator,
+) -> None:
+    recipe = yaml.safe_load((PRESETS / "passive_walk.yaml").read_text())
+    del recipe["name"]
+    assert any("'name' is a required property" in e for e in _errors(validator, recipe))
+    partial = {"extends": "../passive_walk.yaml", "passive": None, "rewards": {"forward_velocity": {"target": 2.5}}}
+    assert _errors(validator, partial) == []
+    assert _errors(validator, {**partial, "nmae": "x"})  # unknown keys still fail a partial recipe
+    assert _errors(validator, {**partial, "terrain": {"angle": 45}})  # and so do ranges
