@@ -89,7 +89,9 @@ def test_eval_falls_back_and_fractional_slopes_reach_the_report(
     assert main(["eval", str(run), "--slopes", "-2.5", "1.5"]) == 0
     err = capsys.readouterr().err
     assert f"warning: {state}: unreadable checkpoint" in err and older.name in err
-    assert (run / "eval" / "slope-2.5" / "ep000.npz").is_file() and (run / "eval" / "slope+1.5" / "ep000.npz").is_file()
+    assert (run / "eval" / "slope-2.5" / "ep000.npz").is_file() and (
+        run / "eval" / "slope+1.5" / "ep000.npz"
+    ).is_file()
     report = tmp_path / "report"
     assert main(["analyze", str(run), "-o", str(report)]) == 0
     text = (report / "report.md").read_text()
@@ -170,7 +172,9 @@ def test_a_damaged_latest_pointer_falls_back_to_the_newest_directory(tmp_path: P
 
 @pytest.fixture
 def synthetic(tmp_path: Path) -> Path:
-    return make_run(tmp_path / "runs", "passive", 1.5, 0, period=1.0, energy_w=50.0, n_episodes=4, media=False)
+    return make_run(
+        tmp_path / "runs", "passive", 1.5, 0, period=1.0, energy_w=50.0, n_episodes=4, media=False
+    )
 
 
 def test_metrics_cut_mid_line_is_left_out_with_a_warning(
@@ -194,7 +198,10 @@ def _edit_line(path: Path, index: int, edit) -> None:
     ("damage", "expected"),
     [
         (lambda m: _edit_line(m, 2, lambda cells: [*cells, "oops"]), "line 3 has 10 fields, the header 9"),
-        (lambda m: _edit_line(m, 2, lambda cells: [cells[0], "x", *cells[2:]]), "line 3, column episode: not a number"),
+        (
+            lambda m: _edit_line(m, 2, lambda cells: [cells[0], "x", *cells[2:]]),
+            "line 3, column episode: not a number",
+        ),
     ],
     ids=["extra-field", "not-a-number"],
 )
@@ -211,9 +218,15 @@ def test_metrics_with_a_bad_row_is_one_error_naming_it(
 @pytest.mark.parametrize(
     ("damage", "expected"),
     [
-        (lambda p: np.savez(p, **{**dict(np.load(p)), "pelvis": np.zeros((10, 2))}), "'pelvis' has shape (10, 2)"),
+        (
+            lambda p: np.savez(p, **{**dict(np.load(p)), "pelvis": np.zeros((10, 2))}),
+            "'pelvis' has shape (10, 2)",
+        ),
         (lambda p: np.savez(p, **{**dict(np.load(p)), "reward": np.zeros(7)}), "'reward' has 7 steps"),
-        (lambda p: np.savez(p, **{**dict(np.load(p)), "contacts": np.zeros(5)}), "'contacts' has shape (5,), expected (T, 2)"),
+        (
+            lambda p: np.savez(p, **{**dict(np.load(p)), "contacts": np.zeros(5)}),
+            "'contacts' has shape (5,), expected (T, 2)",
+        ),
         (lambda p: p.write_bytes(p.read_bytes()[:200]), "unreadable npz"),
     ],
     ids=["pelvis-columns", "steps-differ", "contacts-1d", "truncated"],
@@ -243,7 +256,9 @@ def test_every_command_refuses_bad_input_without_a_traceback(tmp_path: Path) -> 
         (["analyze", str(tmp_path / "nowhere"), "-o", str(tmp_path / "r")], "no such directory"),
     ]
     for argv, expected in cases:
-        result = subprocess.run([sys.executable, "-m", "embody", *argv], capture_output=True, text=True, timeout=300)
+        result = subprocess.run(
+            [sys.executable, "-m", "embody", *argv], capture_output=True, text=True, timeout=300
+        )
         assert result.returncode == 2, (argv, result.stderr[-2000:])
         _no_traceback(result.stderr)
         assert result.stderr.count("\n") == 1 and expected in result.stderr, (argv, result.stderr)

@@ -59,7 +59,11 @@ def test_a_complete_recipe_must_be_complete_and_a_partial_one_need_not(
     recipe = yaml.safe_load((PRESETS / "passive_walk.yaml").read_text())
     del recipe["name"]
     assert any("'name' is a required property" in e for e in _errors(validator, recipe))
-    partial = {"extends": "../passive_walk.yaml", "passive": None, "rewards": {"forward_velocity": {"target": 2.5}}}
+    partial = {
+        "extends": "../passive_walk.yaml",
+        "passive": None,
+        "rewards": {"forward_velocity": {"target": 2.5}},
+    }
     assert _errors(validator, partial) == []
     assert _errors(validator, {**partial, "nmae": "x"})  # unknown keys still fail a partial recipe
     assert _errors(validator, {**partial, "terrain": {"angle": 45}})  # and so do ranges

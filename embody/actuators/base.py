@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import mujoco
 from typing import Annotated, ClassVar
 
+import mujoco
 from pydantic import Field
 
 from embody.components import SIDES, BuildContext, ComponentConfig

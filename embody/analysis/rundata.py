@@ -111,7 +111,8 @@ def _check_episode(path: Path, arrays: dict[str, np.ndarray]) -> None:
         if trailing is None:
             continue
         expected = "(T" + "".join(f", {d if d is not None else 'n'}" for d in trailing) + ")"
-        if array.ndim != 1 + len(trailing) or any(d is not None and d != n for d, n in zip(trailing, array.shape[1:])):
+        sizes = array.shape[1:]
+        if len(sizes) != len(trailing) or any(d not in (None, n) for d, n in zip(trailing, sizes, strict=True)):
             raise RunError(f"{path}: '{key}' has shape {array.shape}, expected {expected}")
         if steps is not None and array.shape[0] != steps[1]:
             raise RunError(f"{path}: '{key}' has {array.shape[0]} steps, '{steps[0]}' has {steps[1]}")
