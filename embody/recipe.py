@@ -409,7 +409,8 @@ def validate(raw: dict[str, Any], source: str = "<recipe>") -> BaseModel:
         recipe = model.model_validate(raw)
     except ValidationError as exc:
         raise RecipeError("\n".join(f"{source}: {e}" for e in _format(exc, model, raw))) from None
-    errors = _cross_field(recipe)
+    # A quoted "inf" or `--set x=inf` reaches pydantic as a string that it turns into a float: check again.
+    errors = _non_finite(recipe.model_dump()) + _cross_field(recipe)
     if errors:
         raise RecipeError("\n".join(f"{source}: {e}" for e in errors))
     return recipe

@@ -42,6 +42,7 @@ CASES: list[tuple[str, Path | None, str, str, str]] = [
     ("dt-nan", PASSIVE, "control: {dt: .nan}", "control.dt", "finite"),
     ("episode-steps-zero", PASSIVE, "control: {episode_steps: 0}", "control.episode_steps", "greater than 0"),
     ("reset-noise-negative", PASSIVE, "control: {reset_noise: -0.1}", "control.reset_noise", "-0.1"),
+    ("kl-free-quoted-inf", PASSIVE, "agent: {kl_free: 'inf'}", "agent.kl_free", "finite"),
     ("fall-height-inf", PASSIVE, "control: {fall_height: .inf}", "control.fall_height", "finite"),
     # camera and observation
     ("camera-distance-absurd", PASSIVE, "camera: {distance: 1.0e6}", "camera.distance", "100"),
