@@ -1,6 +1,6 @@
 """Evaluate a trained run: its final policy, trained on level ground, on each slope (the paper's Fig. 8).
 
-Writes RUN_DIR/eval/ (every name from `embody.rundir`): slope{angle:+g}/ep{n:03d}.npz trajectories, summary.csv (slope, episode, distance,
+Writes RUN_DIR/eval/: slope{angle:+g}/ep{n:03d}.npz trajectories, summary.csv (slope, episode, distance,
 energy_kj, positive_work_kj, return), frames for the snapshot strip, the world model's open-loop predictions,
 and with `video` an mp4 per slope.
 """
@@ -15,6 +15,7 @@ import numpy as np
 
 from embody.analysis.summary import episode_summary
 from embody.checkpoint import newest_state
+from embody.envs.keys import observation_key
 from embody.envs.torchrl import make_env
 from embody.episode import run_episode
 from embody.recipe import load
@@ -25,9 +26,8 @@ SNAPSHOT_EVERY = 5  # control steps between stored snapshot frames (0.25 s)
 FRAME_SIZE = (128, 160)  # multiples of 16, as video codecs want
 
 
-def load_agent(run_dir: Path, env: Any, device: str = "cpu") -> Any:
+def load_agent(run: RunDir, env: Any, device: str = "cpu") -> Any:
     """The run's agent with the weights of its newest readable checkpoint (a damaged newer one is skipped)."""
-    run = RunDir(Path(run_dir))
     recipe = load(run.recipe)
     agent = make_agent(recipe.agent, env.observation_spec, env.action_spec, device)
     _, state = newest_state(run.checkpoints, map_location=device)
@@ -58,14 +58,13 @@ def evaluate(
     from embody.analysis.media import write_video
 
     run = open_run(run_dir)
-    out = run.eval
-    out.mkdir(exist_ok=True)
+    run.eval.mkdir(exist_ok=True)
     rows = []
     agent = None
     for angle in slopes:
         env = make_env(run.recipe, [f"terrain.angle={angle}"], seed=seed)
-        agent = agent or load_agent(run.path, env, device)
-        obs_key = "pixels" if "pixels" in env.observation_spec.keys() else "observation"
+        agent = agent or load_agent(run, env, device)
+        obs_key = observation_key(env.observation_spec)
         folder = run.slope(angle)
         folder.mkdir(exist_ok=True)
         for n in range(episodes):
@@ -75,31 +74,21 @@ def evaluate(
             np.savez_compressed(folder / f"ep{n:03d}.npz", **arrays)
             rows.append({"slope": angle, "episode": n, **episode_summary(arrays)})
             if video and n == 0:
-                write_video(
-                    np.stack(frames), run.slope_video(angle), fps=round(1 / env.control_dt), scale=1
-                )
+                write_video(np.stack(frames), run.slope_video(angle), fps=round(1 / env.control_dt), scale=1)
             if angle == 0 and n == 0:
                 snapshots = np.stack(frames[:: SNAPSHOT_EVERY // every])
-                np.savez_compressed(
-                    run.snapshots, frames=snapshots, dt=env.control_dt * SNAPSHOT_EVERY
-                )
-                if obs_key == "pixels" and hasattr(agent, "world_model"):
+                np.savez_compressed(run.snapshots, frames=snapshots, dt=env.control_dt * SNAPSHOT_EVERY)
+                if obs_key == "pixels" and "openloop" in agent.capabilities:
                     _openloop(agent, ep, run.openloop)
         env.close()
     with open(run.eval_summary, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    return out
+    return run.eval
 
 
 def _openloop(agent: Any, ep: Any, path: Path, context: int = 5, length: int = 50) -> None:
-    from embody.agents.dreamerv2.openloop import openloop
-
     obs, prev_action, *_ = ep.replay_rows()
-    real, imagined = openloop(
-        agent.world_model, obs[:length], prev_action[:length], agent.num_actions, context
-    )
-    np.savez_compressed(
-        path, real=real[:, 0].numpy(), imagined=imagined[:, 0].numpy(), context=context
-    )
+    real, imagined = agent.openloop(obs[:length], prev_action[:length], context)
+    np.savez_compressed(path, real=real[:, 0].numpy(), imagined=imagined[:, 0].numpy(), context=context)

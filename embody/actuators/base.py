@@ -7,7 +7,7 @@ from typing import Annotated, ClassVar
 import mujoco
 from pydantic import Field
 
-from embody.components import SIDES, BuildContext, ComponentConfig
+from embody.components import SIDES, BuildContext, Component, ComponentConfig
 
 
 class ActuatorConfig(ComponentConfig):
@@ -41,7 +41,7 @@ class JointMotorConfig(ActuatorConfig):
         return [self.mount]
 
 
-class JointMotor:
+class JointMotor(Component):
     """One torque motor per side (gear 1: ctrl is the output-shaft torque)."""
 
     def __init__(self, name: str, config: JointMotorConfig) -> None:

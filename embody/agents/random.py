@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
-import torch
 from pydantic import BaseModel, ConfigDict
-from tensordict import TensorDict
-from torch import Tensor
+
+from embody.agents.base import Agent
+
+if TYPE_CHECKING:
+    from torch import Tensor
 
 
 class RandomConfig(BaseModel):
@@ -18,7 +20,7 @@ class RandomConfig(BaseModel):
     type: Literal["random"] = "random"
 
 
-class RandomAgent:
+class RandomAgent(Agent):
     """Draws each action uniformly from the ``n`` discrete actions, with torch's global RNG (so it is seeded)."""
 
     def __init__(self, action_spec: Any) -> None:
@@ -31,15 +33,12 @@ class RandomAgent:
 
     def act(self, obs: Tensor | None = None, explore: bool = True) -> Tensor:
         """A uniformly random one-hot action (A,)."""
+        import torch  # here, so that registering this agent's config (embody validate) does not load torch
+
         idx = torch.randint(self.num_actions, ())
         return torch.nn.functional.one_hot(idx, self.num_actions).float()
 
-    def policy(self, td: TensorDict, explore: bool = True) -> TensorDict:
-        """TorchRL-style policy: writes a random one-hot ``action`` into ``td``."""
-        td["action"] = self.act().to(torch.long)
-        return td
-
-    def update(self, batch: TensorDict) -> dict[str, float]:
+    def update(self, batch: Any) -> dict[str, float]:
         """The random policy does not learn."""
         return {}
 

@@ -9,9 +9,8 @@ from __future__ import annotations
 
 import argparse
 
-import torch
-
 from embody.commands.common import add_recipe_arguments, compose
+from embody.errors import UserError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,7 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def resolve_device(name: str) -> str:
     """``auto`` → cuda if available, else cpu; ``cuda`` without a GPU is a user error."""
-    from embody.errors import UserError
+    import torch
 
     if name == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
