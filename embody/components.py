@@ -21,7 +21,12 @@ class ComponentConfig(BaseModel):
 
 
 class MountError(KeyError):
-    """A mount the body does not have; the message lists the body's mounts."""
+    """A mount the body does not have; the message lists the body's mounts. `mount` and `known` let compose
+    restate it at the recipe field that names the mount."""
+
+    def __init__(self, message: str, mount: str = "", known: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.mount, self.known = mount, known
 
     def __str__(self) -> str:
         return str(self.args[0])
@@ -45,7 +50,9 @@ class Mounts:
             known = sorted(self.sides.get(side, {}))
             raise MountError(
                 f"body has no mount '{mount}' on side '{side}'; mounts: {', '.join(known)}"
-                + did_you_mean(mount, known)
+                + did_you_mean(mount, known),
+                mount,
+                tuple(known),
             ) from None
 
 

@@ -12,15 +12,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
 
 from embody.analysis.summary import episode_summary
-from embody.checkpoint import latest_checkpoint
+from embody.checkpoint import newest_state
 from embody.envs.keys import observation_key
 from embody.envs.torchrl import make_env
 from embody.episode import run_episode
 from embody.recipe import load
-from embody.rundir import RunDir
+from embody.rundir import RunDir, open_run
 from embody.train import make_agent
 
 SNAPSHOT_EVERY = 5  # control steps between stored snapshot frames (0.25 s)
@@ -28,10 +27,10 @@ FRAME_SIZE = (128, 160)  # multiples of 16, as video codecs want
 
 
 def load_agent(run: RunDir, env: Any, device: str = "cpu") -> Any:
-    """The run's agent with the weights of its latest checkpoint."""
+    """The run's agent with the weights of its newest readable checkpoint (a damaged newer one is skipped)."""
     recipe = load(run.recipe)
     agent = make_agent(recipe.agent, env.observation_spec, env.action_spec, device)
-    state = torch.load(latest_checkpoint(run.checkpoints) / "state.pt", weights_only=False, map_location=device)
+    _, state = newest_state(run.checkpoints, map_location=device)
     agent.load_state_dict(state["agent"])
     return agent
 
@@ -58,7 +57,7 @@ def evaluate(
     """Run the final policy greedily on each slope; return the eval directory."""
     from embody.analysis.media import write_video
 
-    run = RunDir(Path(run_dir))
+    run = open_run(run_dir)
     run.eval.mkdir(exist_ok=True)
     rows = []
     agent = None

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 
-from embody.commands.common import add_recipe_arguments
+from embody.commands.common import add_recipe_arguments, compose
 from embody.errors import UserError
 
 
@@ -52,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
     if args.seed is not None:
         overrides.append(f"train.seed={args.seed}")
     recipe = recipes.load(args.recipe, overrides)
+    compose(recipe, args.recipe)  # every recipe error surfaces before the run directory is touched
     device = resolve_device(args.device)
     run = rundir.make(args.out, recipe.name, recipe.train.seed)
     run_dir = run.path

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -10,7 +12,8 @@ import mujoco
 import numpy as np
 from pydantic import BaseModel
 
-from embody.components import SIDES, Body, BodyParts, BuildContext, Component, Terrain
+from embody.components import SIDES, Body, BodyParts, BuildContext, Component, MountError, Terrain
+from embody.errors import RecipeError, did_you_mean
 from embody.recipe import CameraConfig
 from embody.registry import registry
 from embody.rewards.base import RewardTerm
@@ -95,6 +98,29 @@ class _Parts:
     rewards: list[RewardTerm]
 
 
+def _mount_field(cfg: BaseModel, mount: str) -> str:
+    """The config field (with list index) that names `mount`, e.g. `.route[1]`; '' when none does."""
+    for key, value in cfg.model_dump().items():
+        items = value if isinstance(value, list) else [value]
+        for i, item in enumerate(items):
+            if isinstance(item, str) and mount in item.split("@"):
+                return f".{key}[{i}]" if isinstance(value, list) else f".{key}"
+    return ""
+
+
+@contextmanager
+def _as_recipe_error(path: str, cfg: BaseModel, body: str) -> Iterator[None]:
+    """Turn a component's unknown mount into a RecipeError at its field path, with the body's mounts."""
+    try:
+        yield
+    except MountError as exc:
+        known = list(exc.known)
+        raise RecipeError(
+            f"{path}{_mount_field(cfg, exc.mount)}: body {body} has no mount '{exc.mount}'; mounts: "
+            f"{', '.join(known)}{did_you_mean(exc.mount, known)}"
+        ) from None
+
+
 def _build_components(recipe: BaseModel, spec: mujoco.MjSpec) -> _Parts:
     reg = registry()
     body = reg.get("body", recipe.body.type).factory(recipe.body)
@@ -105,11 +131,13 @@ def _build_components(recipe: BaseModel, spec: mujoco.MjSpec) -> _Parts:
     actuators = []
     for name, cfg in recipe.actuators.items():
         component = reg.get("actuator", cfg.type).factory(name, cfg)
-        actuators.append((name, cfg, component, component.build(ctx)))
+        with _as_recipe_error(f"actuators.{name}", cfg, recipe.body.type):
+            actuators.append((name, cfg, component, component.build(ctx)))
     passive = []
     for name, cfg in recipe.passive.items():
         passive.append(reg.get("passive", cfg.type).factory(name, cfg))
-        passive[-1].build(ctx)
+        with _as_recipe_error(f"passive.{name}", cfg, recipe.body.type):
+            passive[-1].build(ctx)
     rewards = [reg.get("reward", cfg.type).factory(name, cfg) for name, cfg in recipe.rewards.items()]
     return _Parts(body, terrain, parts, actuators, passive, rewards)
 
@@ -127,6 +155,14 @@ def _stand(model: mujoco.MjModel, body: Body, terrain: Terrain, parts: BodyParts
     return data.qpos.copy()
 
 
+def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    """Compile the spec; MuJoCo's refusal (a recipe no model can honour) is a RecipeError."""
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        raise RecipeError(f"the recipe's model does not compile: {str(exc).splitlines()[0]}") from None
+
+
 def build(recipe: BaseModel) -> Composed:
     """Build and compile the recipe's model; components see it at the standing pose before the final compile."""
     spec = mujoco.MjSpec()
@@ -134,7 +170,7 @@ def build(recipe: BaseModel) -> Composed:
     _scene(spec, recipe.control.physics_dt)
     built = _build_components(recipe, spec)
     _camera(spec, recipe.camera, built.parts.standing_height)
-    model = spec.compile()
+    model = _compile(spec)
     stand = _stand(model, built.body, built.terrain, built.parts)
     data = mujoco.MjData(model)
     data.qpos[:] = stand
@@ -143,7 +179,7 @@ def build(recipe: BaseModel) -> Composed:
     for component in components:
         component.after_compile(spec, model, data)
     spec.add_key(name="stand", qpos=stand.tolist())
-    model = spec.compile()
+    model = _compile(spec)
     levels = [
         ActuatorLevels(name, tuple(cfg.levels), tuple(model.actuator(n).id for n in names))
         for name, cfg, _, names in built.actuators

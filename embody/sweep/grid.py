@@ -66,6 +66,7 @@ def _suffix(key: str, value: Any) -> str:
 def plan(recipes: list[Path], seeds: list[int], grid: dict[str, list[Any]], common: list[str]) -> list[Job]:
     """Every recipe x grid point x seed; a grid point renames the run, e.g. passive_walk_target2.5."""
     from embody.recipe import load
+    from embody.rundir import check_name
 
     jobs = []
     keys = list(grid)
@@ -74,6 +75,7 @@ def plan(recipes: list[Path], seeds: list[int], grid: dict[str, list[Any]], comm
         for values in itertools.product(*(grid[k] for k in keys)):
             point = [f"{k}={v}" for k, v in zip(keys, values, strict=True)]
             run_name = "_".join([name, *(_suffix(k, v) for k, v in zip(keys, values, strict=True))])
+            check_name(run_name, f"--grid {', '.join(point)}: run name")
             if point:
                 point.append(f"name={run_name}")
             jobs.extend(Job(path, run_name, seed, (*common, *point)) for seed in seeds)
