@@ -47,13 +47,7 @@ def test_episode_is_500_steps_ending_by_truncation() -> None:
     assert not td["next", "done"][:-1].any()
 
 
-def test_fall_termination_is_an_option() -> None:
-    sim = Simulation(
-        preset("passive_walk", STATE, "control.terminate_on_fall=true", "control.fall_height=0.79")
-    )
-    sim.reset()
-    steps = [sim.step(0) for _ in range(40)]
-    assert any(s.terminated for s in steps)
+# The fall (a real one, to 0.4 m, not 2 cm under standing height) and the time limit: test_wiring_envs.py.
 
 
 @pytest.mark.parametrize("omega", [2.0, -3.0])
@@ -123,14 +117,7 @@ def test_slopes_start_standing_on_the_surface(angle: float) -> None:
     assert step.diagnostics["root"][0] == pytest.approx(d.qpos[m.jnt_qposadr[m.joint("pelvis_x").id]])
 
 
-def test_serial_and_parallel_envs() -> None:
-    create = functools.partial(make_env, PRESETS / "torque_walk.yaml", [STATE])
-    for vec in (SerialEnv(2, create), ParallelEnv(2, create)):
-        vec.set_seed(0)
-        td = vec.rollout(5)
-        assert td.shape == (2, 5)
-        assert torch.isfinite(td["next", "reward"]).all()
-        vec.close()
+# Serial and parallel envs, transition by transition, and the Gym adapter against EmbodyEnv: test_wiring_envs.py.
 
 
 def test_nan_is_reported_with_its_step() -> None:
