@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import math
 
 import mujoco
@@ -10,7 +9,6 @@ import numpy as np
 import pytest
 import torch
 from conftest import PAPER_PRESETS, PRESETS, preset
-from torchrl.envs import ParallelEnv, SerialEnv
 from torchrl.envs.utils import check_env_specs
 
 from embody.envs.torchrl import make_env

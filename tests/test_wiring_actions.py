@@ -48,7 +48,7 @@ def test_presets_carry_the_papers_levels() -> None:
     for name, table in (("passive_walk", TABLE_3), ("passive_run", TABLE_3), ("torque_walk", TABLE_4),
                         ("torque_run", TABLE_4)):  # fmt: skip
         actuators = preset(name).actuators
-        assert {k: list(getattr(actuators[k], "levels")) for k in table} == table, name
+        assert {k: list(actuators[k].levels) for k in table} == table, name
 
 
 def test_written_out_rows_follow_the_rule() -> None:

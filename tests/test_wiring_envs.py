@@ -33,7 +33,9 @@ def _pelvis_height(sim: Simulation) -> float:
 
 def test_a_real_fall_terminates_and_nothing_else_does() -> None:
     # Passive model, VAS +400 N, GAS 0, hip +24 N·m held: it tips over within a second.
-    recipe = preset("passive_walk", STATE, "control.terminate_on_fall=true", f"control.fall_height={FALL_HEIGHT}")
+    recipe = preset(
+        "passive_walk", STATE, "control.terminate_on_fall=true", f"control.fall_height={FALL_HEIGHT}"
+    )
     sim = Simulation(recipe)
     sim.reset()
     assert _pelvis_height(sim) == pytest.approx(0.81, abs=0.01)
