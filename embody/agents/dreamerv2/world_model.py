@@ -109,7 +109,7 @@ def sample_onehot(probs: Tensor) -> Tensor:
 def sample_straight_through(logits: Tensor) -> Tensor:
     """One-hot sample per categorical with straight-through gradients: (..., S, K) logits → (..., S, K)."""
     probs = torch.softmax(logits.float(), -1)
-    return sample_onehot(probs.detach()) + probs - probs.detach()
+    return sample_onehot(probs.detach()) + (probs - probs.detach())  # p − p is exactly 0: an exact one-hot
 
 
 def categorical_kl(lhs_logits: Tensor, rhs_logits: Tensor) -> Tensor:
