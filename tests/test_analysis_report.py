@@ -21,10 +21,17 @@ TABLE_HEADERS = [
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     root = tmp_path_factory.mktemp("runs")
-    passive = make_run(root, "passive", 1.5, seed=0, period=0.37, energy_w=340.0)
-    torque = make_run(root, "torque", 1.5, seed=1, period=0.45, energy_w=1272.0,
-                      loss_tags=("loss/reconstruction", "loss/reward", "train/actor_loss"),
-                      slope_speed={-5: 0.4, -3: 0.9, 0: 1.5, 3: 1.1})
+    passive = make_run(root, "passive", 1.5, seed=0, period=0.37, energy_w=300.0)
+    torque = make_run(
+        root,
+        "torque",
+        1.5,
+        seed=1,
+        period=0.45,
+        energy_w=1200.0,
+        loss_tags=("loss/reconstruction", "loss/reward", "train/actor_loss"),
+        slope_speed={-5: 0.4, -3: 0.9, 0: 1.5, 3: 1.1},
+    )
     out = root / "report"
     assert main(["analyze", str(passive), str(torque), "-o", str(out)]) == 0
     return out
@@ -38,9 +45,18 @@ def _assert_valid_png(path):
 
 
 def test_every_figure_is_a_valid_non_blank_png(report):
-    expected = ["learning_curves", "world_model_losses", "limit_cycles", "gait_passive_walk", "gait_torque_walk",
-                "slopes_1.5", "snapshots_passive_walk", "snapshots_torque_walk", "openloop_passive_walk",
-                "openloop_torque_walk"]
+    expected = [
+        "learning_curves",
+        "world_model_losses",
+        "limit_cycles",
+        "gait_passive_walk",
+        "gait_torque_walk",
+        "slopes_1.5",
+        "snapshots_passive_walk",
+        "snapshots_torque_walk",
+        "openloop_passive_walk",
+        "openloop_torque_walk",
+    ]
     for name in expected:
         _assert_valid_png(report / f"{name}.png")
     assert (report / "openloop_passive_walk.mp4").stat().st_size > 1000
@@ -53,9 +69,11 @@ def test_report_holds_every_table_and_the_numbers(report):
     markdown = (report / "report.md").read_text()
     for header in TABLE_HEADERS:
         assert header in markdown
-    # 2 actuators × 340 W × 25 s = 17.0 kJ and 2 × 1272 W × 25 s = 63.6 kJ, beside the paper's values.
-    assert "| passive_walk | 1.5 | passive | 1 | 17.0 ± 0.0 | 8.5 ± 0.0 | 17.0 ± 4.7 |" in markdown
-    assert "| torque_walk | 1.5 | torque | 1 | 63.6 ± 0.0 | 31.8 ± 0.0 | 63.6 ± 20.0 |" in markdown
+    # 2 actuators × 300 W × 25 s = 15.0 kJ and 2 × 1200 W × 25 s = 60.0 kJ, beside the paper's 17.0 and 63.6
+    # (chosen unlike the paper's, so a column that printed the paper's numbers could not pass for measured).
+    assert "| passive_walk | 1.5 | passive | 1 | 15.0 ± 0.0 | 7.5 ± 0.0 | 17.0 ± 4.7 |" in markdown
+    assert "| torque_walk | 1.5 | torque | 1 | 60.0 ± 0.0 | 30.0 ± 0.0 | 63.6 ± 20.0 |" in markdown
+    assert "| passive/torque ratio | 1.5 | | | 0.25 | | 0.27 |" in markdown  # 15/60 measured, 17.0/63.6 paper
     # 500 steps × 50 ms / 0.37 s: 67 strikes, 66 cycles; 1.5 m/s × 24.95 s = 37.4 m.
     assert "| passive_walk | passive | 1.5 | 1 | 0.370 ± 0.000 | 66.0 ± 0.0 | 37.4 ± 0.0 | 0.37 |" in markdown
     assert "| torque_walk | torque | -5 | 1 | 9.98 ± 0.00 |" in markdown  # 0.4 m/s × 24.95 s
@@ -84,7 +102,12 @@ def test_run_without_eval_and_with_user_reference(tmp_path):
     rows = "\n".join(f"{p},{20 * np.cos(np.pi * p / 50):.3f},4.0" for p in range(101))
     ref.write_text("# lab data\ncycle_pct,hip_mean,hip_std\n" + rows + "\n")
     out = tmp_path / "report"
-    assert main(["analyze", str(tmp_path / "passive_walk"), "-o", str(out), "--human-reference", f"walking={ref}"]) == 0
+    assert (
+        main(
+            ["analyze", str(tmp_path / "passive_walk"), "-o", str(out), "--human-reference", f"walking={ref}"]
+        )
+        == 0
+    )
     markdown = (out / "report.md").read_text()
     assert f"| passive_walk | walking | hip | {ref} |" in markdown
     assert "| passive_walk | walking | knee | **none: not compared**" in markdown

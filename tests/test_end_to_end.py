@@ -10,12 +10,15 @@ import time
 from pathlib import Path
 
 import imageio.v3 as iio
+import mujoco
 import numpy as np
 import pytest
 import torch
 from conftest import PRESETS
 
 from embody.cli import main
+from embody.recipe import load
+from embody.sim.simulation import Simulation
 
 TINY = [
     "--size", "tiny", "--steps", "200", "--no-progress",
@@ -58,17 +61,54 @@ def test_run_directory_is_complete(runs: dict[str, Path], name: str) -> None:
     assert any(p.name.startswith("events.out.tfevents") for p in (run / "tb").iterdir())
     rows = _rows(run / "metrics.csv")
     assert [int(r["episode"]) for r in rows] == [0, 1, 2, 3] and int(rows[-1]["env_step"]) == 200
-    for column in ("return", "forward_velocity", "pelvis_height", "energy_kj", "positive_work_kj", "distance"):
+    for column in (
+        "return",
+        "forward_velocity",
+        "pelvis_height",
+        "energy_kj",
+        "positive_work_kj",
+        "distance",
+    ):
         assert all(np.isfinite(float(r[column])) for r in rows), column
     assert all(float(r["energy_kj"]) > 0 for r in rows)
     episodes = sorted((run / "episodes").glob("ep*.npz"))
     assert len(episodes) == 4
     ep = np.load(episodes[-1])
     assert EPISODE_KEYS <= set(ep.files) and ep["joint_angles"].shape == (50, 8)
-    assert float(rows[-1]["energy_kj"]) == pytest.approx(ep["work_abs"].sum() / 1000, rel=1e-5)
     latest = run / "checkpoints" / (run / "checkpoints" / "latest").read_text().strip()
     assert torch.load(latest / "state.pt", weights_only=False)["counters"]["env_step"] == 200
     assert main(["run", str(PRESETS / f"{name}.yaml"), "--out", str(run.parents[1]), *TINY]) == 2  # finished
+
+
+@pytest.mark.parametrize("name", ["passive_walk", "torque_walk"])
+def test_metrics_energy_is_the_work_mujoco_did_in_that_episode(runs: dict[str, Path], name: str) -> None:
+    # Replay the run's first episode (seeded reset, its recorded actions) in MuJoCo directly, and integrate each
+    # actuator's power from MuJoCo's joint-space actuator force and the joint velocity of the same substep.
+    run = runs[name]
+    sim = Simulation(load(run / "recipe.resolved.yaml"))
+    sim.seed(0)  # train.seed: the first reset after env.set_seed(0)
+    sim.reset()
+    m, d = sim.model, sim.data
+    assert all(m.actuator_trntype[i] == mujoco.mjtTrn.mjTRN_JOINT for i in range(m.nu))
+    dofs = [m.jnt_dofadr[m.actuator_trnid[i, 0]] for i in range(m.nu)]
+    assert len(set(dofs)) == m.nu  # one actuator per joint, so qfrc_actuator[dof] is that actuator's force
+    first = np.load(sorted((run / "episodes").glob("ep*.npz"))[0])
+    substeps = round(0.05 / m.opt.timestep)
+    work_abs = work_pos = 0.0
+    for a in first["action"]:
+        d.ctrl[:] = sim.composed.actions.control(int(a))
+        for _ in range(substeps):
+            v = d.qvel[dofs].copy()
+            mujoco.mj_step(m, d)  # its forward pass, at velocity v, computed qfrc_actuator
+            power = d.qfrc_actuator[dofs] * v
+            work_abs += np.abs(power).sum() * m.opt.timestep
+            work_pos += np.maximum(power, 0).sum() * m.opt.timestep
+    angles = [m.jnt_qposadr[m.joint(f"{j}_{s}").id] for s in "rl" for j in ("hip", "knee", "ankle", "foot")]
+    np.testing.assert_array_equal(d.qpos[angles], first["joint_angles"][-1])  # the same episode, replayed
+    row = _rows(run / "metrics.csv")[0]
+    assert work_abs > 0
+    assert float(row["energy_kj"]) == pytest.approx(work_abs / 1000, rel=1e-6)
+    assert float(row["positive_work_kj"]) == pytest.approx(work_pos / 1000, rel=1e-6)
 
 
 def test_eval_and_analyze(runs: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -87,13 +127,31 @@ def test_eval_and_analyze(runs: dict[str, Path], tmp_path: Path, capsys: pytest.
     for png in figures:
         _png_ok(png)
     text = (report / "report.md").read_text()
-    for table in ("Learning curves", "Limit cycles", "Gait", "Energy", "Slopes", "World model", "17.0 ± 4.7"):
+    for table in ("Learning curves", "Limit cycles", "Gait", "Energy", "Slopes", "World model"):
         assert table in text, table
+    # The energy table's measured column is the mean of each run's level-ground eval episodes, summed here from
+    # their npz files (whose work the replay test below ties to MuJoCo); the paper's column stands beside it.
+    for (name, run), (body, paper) in zip(runs.items(), (("passive", "17.0 ± 4.7"), ("torque", "63.6 ± 20.0")),
+                                          strict=True):  # fmt: skip
+        eps = [np.load(f) for f in sorted((run / "eval" / "slope+0").glob("ep*.npz"))]
+        assert len(eps) == 2
+        abs_kj = np.mean([e["work_abs"].sum() / 1000 for e in eps])
+        pos_kj = np.mean([e["work_pos"].sum() / 1000 for e in eps])
+        assert f"| {name} | 1.5 | {body} | 1 | {abs_kj:.1f} ± 0.0 | {pos_kj:.1f} ± 0.0 | {paper} |" in text
     assert "passive_walk" in text and "torque_walk" in text
 
 
 def test_sigkill_then_resume_with_embody_run(tmp_path: Path) -> None:
-    cmd = [sys.executable, "-m", "embody", "run", str(PRESETS / "passive_walk.yaml"), "--out", str(tmp_path), *TINY]
+    cmd = [
+        sys.executable,
+        "-m",
+        "embody",
+        "run",
+        str(PRESETS / "passive_walk.yaml"),
+        "--out",
+        str(tmp_path),
+        *TINY,
+    ]
     cmd += ["--set", "train.checkpoint_every=50", "--steps", "250"]
     run = tmp_path / "passive_walk" / "seed0"
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -105,7 +163,9 @@ def test_sigkill_then_resume_with_embody_run(tmp_path: Path) -> None:
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     root = run / "checkpoints"
-    at_ckpt = torch.load(root / (root / "latest").read_text().strip() / "state.pt", weights_only=False)["counters"]
+    at_ckpt = torch.load(root / (root / "latest").read_text().strip() / "state.pt", weights_only=False)[
+        "counters"
+    ]
     resumed = subprocess.run(cmd, capture_output=True, timeout=600)
     assert resumed.returncode == 0, resumed.stderr.decode()[-3000:]
     rows = _rows(run / "metrics.csv")
