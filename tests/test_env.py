@@ -51,10 +51,12 @@ def test_episode_is_500_steps_ending_by_truncation() -> None:
 @pytest.mark.parametrize("omega", [2.0, -3.0])
 def test_constant_torque_at_known_speed_integrates_to_the_work(omega: float) -> None:
     # A servo hip with an enormous rotor keeps its speed; in the air, nothing else loads it.
-    recipe = preset("torque_walk", STATE, "actuators.hip.armature=1e9", "actuators.hip.damping=0")
+    # (The recipe caps armature at a physical 100 kg·m², so the 1e9 rotor is set on the compiled model.)
+    recipe = preset("torque_walk", STATE, "actuators.hip.damping=0")
     sim = Simulation(recipe)
-    sim.reset()
     m, d = sim.model, sim.data
+    m.dof_armature[m.jnt_dofadr[m.joint("hip_r").id]] = 1e9
+    sim.reset()
     d.qpos[m.jnt_qposadr[m.joint("pelvis_z").id]] += 0.5
     d.qvel[m.jnt_dofadr[m.joint("hip_r").id]] = omega
     mujoco.mj_forward(m, d)
