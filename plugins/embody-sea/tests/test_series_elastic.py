@@ -12,9 +12,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from embody_sea import SeriesElastic, SeriesElasticConfig
 
 import embody
-from embody_sea import SeriesElastic, SeriesElasticConfig
 
 RECIPE = Path(__file__).resolve().parents[1] / "recipes" / "passive_sea_hip.yaml"
 TAU = 18.0  # [N·m] a step of motor torque
@@ -32,7 +32,9 @@ def rig(link_inertia: float = 0.05, dt: float = 1e-4, hold: bool = False, **sea:
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     mounts = embody.Mounts()
     for side, y in zip(embody.SIDES, (-0.2, 0.2), strict=True):
-        link = spec.worldbody.add_body(name=f"link_{side}", pos=[0.0, y, 1.0], quat=[math.sqrt(0.5), 0, 0, math.sqrt(0.5)])
+        link = spec.worldbody.add_body(
+            name=f"link_{side}", pos=[0.0, y, 1.0], quat=[math.sqrt(0.5), 0, 0, math.sqrt(0.5)]
+        )
         link.explicitinertial = True
         link.mass, link.ipos, link.inertia = 1.0, [0, 0, -0.1], [link_inertia] * 3
         link.add_joint(name=f"j_{side}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0], pos=[0, 0, 0.05])
@@ -89,7 +91,9 @@ def test_motor_torque_accelerates_the_rotor_only() -> None:
     mujoco.mj_forward(model, data)
     assert data.qfrc_actuator[d] == pytest.approx(TAU) and data.qfrc_actuator[j] == pytest.approx(TAU)
     assert data.qacc[j] == pytest.approx(0.0, abs=1e-9)
-    assert data.qacc[j] + data.qacc[d] == pytest.approx(TAU / (1e-2 + 1e-7), rel=1e-6)  # armature + the body's
+    assert data.qacc[j] + data.qacc[d] == pytest.approx(
+        TAU / (1e-2 + 1e-7), rel=1e-6
+    )  # armature + the body's
 
 
 def test_step_torque_reaches_a_held_output_through_the_spring() -> None:
@@ -115,7 +119,9 @@ def test_undamped_step_overshoots_to_twice_the_static_deflection_at_half_a_perio
     for i in range(n):
         mujoco.mj_step(model, data)
         delta[i] = data.qpos[model.joint("sea_spring_r").qposadr[0]]
-    assert delta.max() == pytest.approx(2 * TAU / k, rel=1e-2)  # the hold is a soft constraint: it gives a little
+    assert delta.max() == pytest.approx(
+        2 * TAU / k, rel=1e-2
+    )  # the hold is a soft constraint: it gives a little
     assert (delta.argmax() + 1) * 1e-5 == pytest.approx(math.pi / omega, rel=1e-2)
 
 
@@ -185,7 +191,6 @@ def test_action_levels_are_motor_torques_in_antiphase(sim) -> None:
             level = row[f"hip_{side}"]
             assert data.actuator_force[model.actuator(f"hip_{side}").id] == pytest.approx(level)
             assert data.qfrc_actuator[spring[side]] == pytest.approx(level)
-            # The hip dof also carries the VAS/GAS pistons' reactions? No: they act on the femur's own pistons.
             assert data.qfrc_actuator[hip[side]] == pytest.approx(level)
         seen.add((row["hip_r"], row["hip_l"]))
     assert seen == {(24, -24), (18, -18), (-18, 18), (-24, 24)}
