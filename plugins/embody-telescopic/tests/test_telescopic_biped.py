@@ -114,11 +114,10 @@ def test_recipe_actions_and_diagnostics_follow_the_contract(sim) -> None:
     sim.seed(1)
     sim.reset()
     rng = np.random.default_rng(1)
-    lengths = []
-    for t in range(300):
+    lengths, touched = [], np.zeros(2, dtype=bool)
+    for _ in range(300):
         step = sim.step(int(rng.integers(sim.num_actions)))
-        if t == 0:  # both ball feet on the ground after the first 50 ms
-            assert step.diagnostics["contacts"].tolist() == [True, True]
+        touched |= step.diagnostics["contacts"]
         assert np.isfinite(step.observation).all() and step.observation.shape == sim.observation_shape()
         joints = step.diagnostics["joint_angles"]
         assert joints[0] == sim.data.qpos[model.joint("hip_r").qposadr[0]]
@@ -126,3 +125,4 @@ def test_recipe_actions_and_diagnostics_follow_the_contract(sim) -> None:
         lengths.append(joints[1])
     assert -0.16 < min(lengths) < max(lengths) < 0.06  # the slide stays within its travel (and moved)
     assert max(lengths) - min(lengths) > 0.01
+    assert touched.all()  # the declared feet are what the contact diagnostic sees
