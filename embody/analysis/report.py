@@ -196,15 +196,16 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
         rows.append([name, runs[0].label, f"{runs[0].speed:g}", len(periods), _pm([p.mean_s for p in periods], ".3f"),
                      _pm([p.n_cycles for p in periods], ".1f"), _pm(walked, ".1f"), f"{paper:g}" if paper else "—"])
         ref = _human_reference(runs[0].speed, user)
-        for joint in human.HUMAN_JOINTS:
+        run, ep = typical[0]
+        for joint in run.angle_names:  # the body's declared angles, not the human's: a body may lack an ankle
             source = ref.sources.get(joint, "**none: not compared** (no measured curve available; give one with --human-reference)")
             ref_rows.append([name, human.gait_of_speed(runs[0].speed), joint, source])
-        run, ep = typical[0]
         dt = run.episode_dt(ep)
         profiles = gait.right_leg_profiles(ep["angles"], run.angle_names, gait.foot_strikes(ep["contacts"][:, 0]))
         if not profiles:
             rep.missing.append(f"{name}: fewer than two right-foot strikes in {run.path.name}, no joint curves")
-        fig = gait.plot_gait(ep["contacts"], dt, profiles, ref.curves, rep.colours[name], f"{name} ({run.path.name})")
+        curves = {joint: c for joint, c in ref.curves.items() if joint in run.angle_names}
+        fig = gait.plot_gait(ep["contacts"], dt, profiles, curves, rep.colours[name], f"{name} ({run.path.name})")
         rep.save(fig, f"gait_{_slug(name)}.png", f"{name}: footprints and right-leg joint angles vs human (black)")
     if rows:
         headers = ["group", "model", "v_d (m/s)", "runs", "period (s)", "cycles", "distance (m)", "paper (s)"]
