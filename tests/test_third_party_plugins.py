@@ -161,3 +161,10 @@ def test_analyze_reports_both_plugin_recipes(work: dict) -> None:
             image = iio.imread(report / figure)
             assert image.ndim == 3 and image.astype(float).std() > 3, figure
     assert (report / "report.html").is_file() and (report / "learning_curves.png").is_file()
+    # The human-reference table lists each body's declared angles: the telescopic legs have a hip and no ankle.
+    assert "| telescopic_walk | walking | hip | **none: not compared**" in text
+    assert (
+        "| telescopic_walk | walking | ankle |" not in text
+        and "| telescopic_walk | walking | knee |" not in text
+    )
+    assert "| passive_sea_hip | walking | ankle | human_walking_ankle_fukuchi2018.csv" in text
