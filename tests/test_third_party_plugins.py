@@ -9,12 +9,12 @@ The packages' own test suites run here too, against the installed packages, so C
 from __future__ import annotations
 
 import csv
-import importlib.util
 import os
 import shutil
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
+from importlib import metadata
 from pathlib import Path
 
 import imageio.v3 as iio
@@ -55,6 +55,13 @@ def _run(args: list[str], env: dict[str, str], timeout: int = 300) -> subprocess
     return proc
 
 
+def _setuptools_version() -> tuple[int, ...]:
+    try:
+        return tuple(int(p) for p in metadata.version("setuptools").split(".")[:2] if p.isdigit())
+    except metadata.PackageNotFoundError:
+        return ()
+
+
 def _embody(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
     return _run([sys.executable, "-m", "embody", *args], env)
 
@@ -64,8 +71,9 @@ def env(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
     """An environment whose Python sees both plugins installed (entry points included) in a temporary site."""
     root = tmp_path_factory.mktemp("plugins")
     site = root / "site"
-    # Without network a build needs the venv's own setuptools; with it, pip's isolated build fetches one.
-    isolation = ["--no-build-isolation"] if importlib.util.find_spec("setuptools") else []
+    # The venv's own setuptools builds offline when it meets the packages' `setuptools>=68`; else (a fresh 3.11
+    # venv bundles 65) pip's isolated build fetches one, as CI's own `pip install -e .` does.
+    isolation = ["--no-build-isolation"] if _setuptools_version() >= (68,) else []
     for package in PACKAGES:
         source = shutil.copytree(PLUGINS / package, root / package,
                                  ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))  # fmt: skip
