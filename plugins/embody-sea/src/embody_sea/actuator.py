@@ -14,8 +14,8 @@ Construction, per side, for a hinge mount joint J (angle θ_j) between a link an
 Why D rides on the link rather than the rotor sitting beside the link with a spring tendon θ_m − θ_j: MuJoCo's
 `implicitfast` integrator keeps the damping derivative only inside the mass matrix's sparsity, which has no entry
 between sibling joints, so a spring damper between siblings leaks momentum (on the test rig, 2.4 % of the motor's
-impulse in 0.2 s at a 1 ms step; see the README). With
-D on the link the damper is diagonal and the implicit step is exact. The rotor body weighs a token gram.
+impulse in 0.2 s at a 1 ms step; see the README). With D on the link the damper is diagonal and the implicit step
+is exact. The rotor body weighs a token gram.
 """
 
 from __future__ import annotations
