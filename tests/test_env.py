@@ -58,8 +58,11 @@ def test_fall_termination_is_an_option() -> None:
 
 @pytest.mark.parametrize("omega", [2.0, -3.0])
 def test_constant_torque_at_known_speed_integrates_to_the_work(omega: float) -> None:
-    # A servo hip with an enormous rotor keeps its speed; in the air, nothing else loads it.
-    recipe = preset("torque_walk", STATE, "actuators.hip.armature=1e9", "actuators.hip.damping=0")
+    # A servo hip with the largest allowed rotor (100 kg·m²) and a 1 N·m torque keeps its speed: over one 50 ms
+    # step neither the torque nor the leg's weight (< 5 N·m) changes ω by more than 0.2 %; in the air nothing else
+    # loads it.
+    recipe = preset("torque_walk", STATE, "actuators.hip.armature=100", "actuators.hip.damping=0",
+                    "actuators.hip.levels=[1, 0.5, -0.5, -1]")  # fmt: skip
     sim = Simulation(recipe)
     sim.reset()
     m, d = sim.model, sim.data
@@ -67,10 +70,10 @@ def test_constant_torque_at_known_speed_integrates_to_the_work(omega: float) -> 
     d.qvel[m.jnt_dofadr[m.joint("hip_r").id]] = omega
     mujoco.mj_forward(m, d)
     table = sim.composed.actions
-    action = next(k for k, row in enumerate(table.rows()) if row["hip_r"] == 753)
+    action = next(k for k, row in enumerate(table.rows()) if row["hip_r"] == 1)
     step = sim.step(action)
     hip = m.actuator("hip_r").id
-    expected = 753 * abs(omega) * sim.control_dt
+    expected = 1.0 * abs(omega) * sim.control_dt
     assert step.diagnostics["work_abs"][hip] == pytest.approx(expected, rel=0.01)
     assert step.diagnostics["work_pos"][hip] == pytest.approx(
         expected if omega > 0 else 0.0, rel=0.01, abs=1e-9
