@@ -38,7 +38,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--executor", choices=["local", "ray", "slurm"], default="local")
     parser.add_argument("--retries", type=int, default=1, help="reruns of a failed job (default 1)")
     parser.add_argument("--jobs", type=int, default=1, help="jobs at once (local; SLURM array parallelism)")
-    parser.add_argument("--threads-per-job", type=int, default=1, help="CPU threads of each job (local, ray)")
+    parser.add_argument("--threads-per-job", type=int,
+                        help="CPU threads of each job (default 1; ray: --cpus-per-job)")  # fmt: skip
     parser.add_argument("--cpus-per-job", type=float, help="ray: CPUs per task (default: --threads-per-job); "
                         "slurm: --cpus-per-task")  # fmt: skip
     parser.add_argument("--gpus-per-job", type=float,
@@ -129,7 +130,13 @@ def run(args: argparse.Namespace) -> int:
     if args.dry_run or not todo:
         return 0
     print(f"{len(todo)} of {len(jobs)} jobs to run on {args.executor}", flush=True)
-    outcomes = _execute(args, todo, out, extra, slurm)
+    try:
+        outcomes = _execute(args, todo, out, extra, slurm)
+    except KeyboardInterrupt:
+        print(
+            "\ninterrupted: the running jobs saved a checkpoint; rerun the sweep to resume them", flush=True
+        )
+        return 130
     if outcomes is None:
         return 0
     failed = [o.label for o in outcomes if not o.ok]
@@ -144,13 +151,14 @@ def _execute(args: argparse.Namespace, todo: list, out: str, extra: list[str], s
     if args.executor == "local":
         from embody.sweep import local
 
-        return local.run(todo, out, extra, parallel=args.jobs, threads=args.threads_per_job,
+        return local.run(todo, out, extra, parallel=args.jobs, threads=args.threads_per_job or 1,
                          retries=args.retries, report=report)  # fmt: skip
     if args.executor == "ray":
         from embody.sweep import ray_tasks
 
-        return ray_tasks.run(todo, out, extra, address=args.address, cpus=args.cpus_per_job or args.threads_per_job,
-                             gpus=args.gpus_per_job or 0, threads=args.threads_per_job, retries=args.retries,
+        cpus = args.cpus_per_job or args.threads_per_job or 1
+        return ray_tasks.run(todo, out, extra, address=args.address, cpus=cpus, gpus=args.gpus_per_job or 0,
+                             threads=args.threads_per_job or max(1, int(cpus)), retries=args.retries,
                              report=report)  # fmt: skip
     from embody.sweep import slurm as on_slurm
 

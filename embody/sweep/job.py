@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -53,6 +54,13 @@ def command(job: Job, extra: list[str]) -> list[str]:
     return [sys.executable, "-m", "embody", *job.argv(extra)]
 
 
+def _signal_name(number: int) -> str:
+    try:
+        return signal.Signals(number).name
+    except ValueError:
+        return f"signal {number}"
+
+
 def _last_line(path: Path) -> str:
     lines = [line for line in path.read_text(errors="replace").splitlines() if line.strip()]
     return lines[-1].strip() if lines else ""
@@ -86,5 +94,5 @@ def run_job(job: Job, out: str, extra: list[str], env: dict[str, str], retries: 
             f.write(json.dumps(record) + "\n")
         if rc in FINAL:
             break
-    message = "" if rc == 0 else _last_line(run.log)
+    message = "" if rc == 0 else f"killed by {_signal_name(-rc)}" if rc < 0 else _last_line(run.log)
     return Outcome(job.label, rc, attempt, host, run.log, message)

@@ -1,8 +1,8 @@
 """Where each job of a sweep stands, read from its run directory alone, so it works whatever executor ran it.
 
 A job is finished when its run wrote DONE, running while a live process holds its lock (or one on another host,
-which cannot be checked from here), failed when its last attempt exited non-zero, and pending otherwise (not
-started, or stopped and waiting to resume).
+which cannot be checked from here), failed when its last attempt exited with an error, and pending otherwise (not
+started, or stopped by Ctrl-C and waiting to resume).
 """
 
 from __future__ import annotations
@@ -18,6 +18,8 @@ import yaml
 from embody import runlock
 from embody.rundir import RunDir
 from embody.sweep.grid import Job
+
+STOPPED = {0, 130, -2}  # exit codes of a run that did not fail: done, or stopped by Ctrl-C to resume later
 
 
 @dataclass(frozen=True)
@@ -64,7 +66,7 @@ def job_status(job: Job, out: str | Path, planned_budget: int | None = None) -> 
         state = "finished"
     elif held is not None and held.alive() is not False:
         state = "running"
-    elif attempt is not None and attempt["rc"] != 0:
+    elif attempt is not None and attempt["rc"] not in STOPPED:
         state = "failed"
     else:
         state = "pending"
