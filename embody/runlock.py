@@ -20,6 +20,8 @@ from pathlib import Path
 
 from embody.errors import UserError
 
+IN_USE = "is in use"  # in every LockHeld message, so that a launcher can tell it from other errors
+
 
 class LockHeld(UserError):
     """The run directory is in use by another live process; the message names it."""
@@ -107,8 +109,8 @@ def acquire(path: Path) -> Holder:
                 path.unlink(missing_ok=True)  # stale: its PID is gone on this host
                 continue
             where = "" if held.alive() else "; if that process is gone, delete the lock file"
-            raise LockHeld(f"{path.parent} is in use: its lock {path} is held by {held}{where}")
-    raise LockHeld(f"{path.parent}: could not take the lock {path}")
+            raise LockHeld(f"{path.parent} {IN_USE}: its lock {path} is held by {held}{where}")
+    raise LockHeld(f"{path.parent} {IN_USE}: could not take the lock {path}")
 
 
 def release(path: Path, me: Holder) -> None:

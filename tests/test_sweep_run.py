@@ -101,6 +101,35 @@ def test_local_runs_two_at_once_finishes_all_and_a_rerun_starts_nothing(
     assert "4 finished, 0 running, 0 failed, 0 pending of 4 jobs" in table
 
 
+def test_two_sweeps_over_the_same_run_train_it_once(tmp_path: Path) -> None:
+    sweep, out = _sweep_file(tmp_path, [0]), tmp_path / "runs"
+    argv = [
+        sys.executable,
+        "-m",
+        "embody",
+        "sweep",
+        str(sweep),
+        "--out",
+        str(out),
+        "--size",
+        "tiny",
+        "--steps",
+        "50",
+    ]
+    sweeps = [subprocess.Popen(argv, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+              for _ in range(2)]  # fmt: skip
+    printed = [p.communicate(timeout=180)[0] for p in sweeps]
+    assert [p.returncode for p in sweeps] == [0, 0], printed
+    run = out / "passive_walk" / "seed0"
+    codes = sorted(a["rc"] for a in _attempts(run))
+    assert codes.count(0) == 1 and set(codes) <= {0, 2}, codes  # trained once; any other start exited 2
+    assert [int(r["episode"]) for r in _rows(run)] == [0]
+    other = ("left to another process", "finished by another process", "running as PID", "finished, skipped")
+    assert sum(any(o in p for o in other) for p in printed) == 1, (
+        printed
+    )  # one sweep left the run to the other
+
+
 def test_gpus_go_to_the_least_loaded() -> None:
     pool = GpuPool(["0", "1"])
     with pool.take() as a, pool.take() as b:

@@ -91,7 +91,13 @@ def _report(total: int) -> object:
         count[0] += 1
         tries = f"{outcome.attempts} attempt{'s' if outcome.attempts > 1 else ''}"
         if outcome.ok:
-            print(f"[{count[0]}/{total}] {outcome.label}: finished ({tries}, {outcome.host})", flush=True)
+            how = outcome.message or f"{tries}, {outcome.host}"
+            print(f"[{count[0]}/{total}] {outcome.label}: finished ({how})", flush=True)
+        elif outcome.in_use:
+            print(
+                f"[{count[0]}/{total}] {outcome.label}: left to another process: {outcome.message}",
+                flush=True,
+            )
         else:
             print(f"[{count[0]}/{total}] {outcome.label}: FAILED, exit {outcome.returncode} after {tries}: "
                   f"{outcome.message} (log: {outcome.log})", flush=True)  # fmt: skip
@@ -139,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
         return 130
     if outcomes is None:
         return 0
-    failed = [o.label for o in outcomes if not o.ok]
+    failed = [o.label for o in outcomes if not o.ok and not o.in_use]
     if failed:
         raise UserError(f"{len(failed)} jobs failed ({', '.join(failed)}); rerun the sweep to resume them")
     return 0

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from embody.rundir import RunDir
+from embody.runlock import IN_USE
 from embody.sweep.grid import Job
 
 # Exit codes that a retry cannot change: 2 is a user error (a bad recipe, or a run dir in use), 130 Ctrl-C.
@@ -40,6 +41,11 @@ class Outcome:
     def ok(self) -> bool:
         """Whether the run finished."""
         return self.returncode == 0
+
+    @property
+    def in_use(self) -> bool:
+        """Whether `embody run` found another process training this run (another sweep has the job)."""
+        return self.returncode == 2 and IN_USE in self.message
 
 
 def job_env(threads: int, **extra: str) -> dict[str, str]:
@@ -95,4 +101,6 @@ def run_job(job: Job, out: str, extra: list[str], env: dict[str, str], retries: 
         if rc in FINAL:
             break
     message = "" if rc == 0 else f"killed by {_signal_name(-rc)}" if rc < 0 else _last_line(run.log)
+    if rc == 2 and run.is_finished() and IN_USE not in message:
+        rc, message = 0, "finished by another process"  # e.g. a second sweep, between our check and our start
     return Outcome(job.label, rc, attempt, host, run.log, message)
