@@ -199,6 +199,8 @@ def test_slurm_batch_script_takes_flags_over_the_sweep_files_section(
         assert f"#SBATCH {line}\n" in script, line
     assert "job 4242" in capsys.readouterr().out
     assert not (out / "passive_walk" / "seed0").exists()  # nothing ran: the fake sbatch only kept the script
+    assert main(["sweep", str(sweep), "--out", str(out), "--executor", "slurm", "--gpus-per-job", "0.5"]) == 2
+    assert "SLURM gives whole GPUs" in capsys.readouterr().err
 
 
 def _wait(condition, proc: subprocess.Popen, what: str, timeout: float = 120) -> None:

@@ -168,6 +168,10 @@ def _execute(args: argparse.Namespace, todo: list, out: str, extra: list[str], s
                              report=report)  # fmt: skip
     from embody.sweep import slurm as on_slurm
 
+    if args.gpus_per_job is not None and args.gpus_per_job != int(args.gpus_per_job):
+        raise UserError(
+            f"--gpus-per-job {args.gpus_per_job}: SLURM gives whole GPUs (use --executor ray to share)"
+        )
     section = slurm.model_copy(update={k: v for k, v in {
         "partition": args.partition, "time": args.time,
         "gpus_per_job": None if args.gpus_per_job is None else int(args.gpus_per_job),
