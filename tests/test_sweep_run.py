@@ -299,6 +299,19 @@ def test_embody_run_takes_over_a_stale_lock(tmp_path: Path) -> None:
     assert run.is_finished() and not run.lock.exists()
 
 
+def test_sigterm_saves_a_checkpoint_and_frees_the_lock(tmp_path: Path) -> None:
+    run = RunDir(tmp_path / "passive_walk" / "seed0")
+    proc = subprocess.Popen([*RUN, "--out", str(tmp_path), "--steps", "5000"], env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)  # fmt: skip
+    _wait(lambda: (run.checkpoints / "latest").exists(), proc, "checkpoint")
+    periodic = (run.checkpoints / "latest").read_text()
+    proc.send_signal(signal.SIGTERM)  # what scancel and a SLURM preemption send
+    printed = proc.communicate(timeout=60)[0]
+    assert proc.returncode == 130 and "interrupted: checkpoint saved" in printed, printed[-2000:]
+    assert (run.checkpoints / "latest").read_text() != periodic  # a checkpoint written on the way out
+    assert not run.lock.exists() and not run.is_finished()
+
+
 def test_lock_unit_rules(tmp_path: Path) -> None:
     path = tmp_path / "run" / "LOCK"
     me = runlock.acquire(path)

@@ -1,13 +1,16 @@
 """Train an agent on a recipe: `embody run RECIPE`; running it again resumes an unfinished run.
 
 The run directory is runs/<recipe name>/seed<k>/ (recipe.resolved.yaml, meta.json, metrics.csv, eval.csv, tb/,
-checkpoints/, episodes/, learning_curve.png, DONE). A finished run is kept unless --force is given. Ctrl-C
-saves a checkpoint first. Full scale on a GPU is `--device cuda --size paper`.
+checkpoints/, episodes/, learning_curve.png, DONE; LOCK while a process trains it). A finished run is kept unless --force is given. Ctrl-C
+(or SIGTERM) saves a checkpoint first. Full scale on a GPU is `--device cuda --size paper`.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import torch
@@ -39,6 +42,20 @@ def resolve_device(name: str) -> str:
     return name
 
 
+@contextmanager
+def _sigterm_as_ctrl_c() -> Iterator[None]:
+    """SIGTERM (scancel, preemption, a stopped Ray task) saves a checkpoint and frees the lock, as Ctrl-C does."""
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def run(args: argparse.Namespace) -> int:
     """Load the recipe, apply the flags, and train (or resume) its run directory."""
     from embody import recipe as recipes
@@ -62,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
         return make_env(recipe, device="cpu")
 
     try:
-        with runlock.hold(RunDir(run_dir).lock):  # one process per run dir: a second one exits 2 naming it
+        with runlock.hold(RunDir(run_dir).lock), _sigterm_as_ctrl_c():  # a second process exits 2 naming us
             summary = train(env_factory, recipe.agent, recipe.train, run_dir, device=device,
                             recipe_yaml=recipes.dump(recipe), force=args.force, progress=not args.no_progress)  # fmt: skip
     except KeyboardInterrupt:
