@@ -23,7 +23,7 @@ from conftest import PRESETS, ROOT
 from embody import runlock
 from embody.cli import main
 from embody.rundir import RunDir
-from embody.sweep.local import GpuPool
+from embody.sweep.local import GpuPool, visible_gpus
 
 TINY = [
     "observation={type: state}", "control.episode_steps=50", "train.prefill_episodes=1", "train.train_every=10",
@@ -130,7 +130,11 @@ def test_two_sweeps_over_the_same_run_train_it_once(tmp_path: Path) -> None:
     )  # one sweep left the run to the other
 
 
-def test_gpus_go_to_the_least_loaded() -> None:
+def test_gpus_go_to_the_least_loaded(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("CUDA_VISIBLE_DEVICES", "2,3")
+    assert visible_gpus() == ["2", "3"]  # the sweep's own share of the GPUs is what it shares out
+    monkeypatch.setenv("CUDA_VISIBLE_DEVICES", "")
+    assert visible_gpus() == []
     pool = GpuPool(["0", "1"])
     with pool.take() as a, pool.take() as b:
         assert {a["CUDA_VISIBLE_DEVICES"], b["CUDA_VISIBLE_DEVICES"]} == {"0", "1"}
