@@ -222,11 +222,11 @@ def _checkpoint_step(run: RunDir) -> int:
 def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    sweep, out = _sweep_file(tmp_path, [0], grid={"train.steps": [100, 600]}), tmp_path / "runs"
+    sweep, out = _sweep_file(tmp_path, [0], grid={"train.steps": [50, 300]}), tmp_path / "runs"
     argv = ["sweep", str(sweep), "--out", str(out), "--size", "tiny", "--jobs", "2", "--retries", "1"]
     short, long = (
-        RunDir(out / "passive_walk_steps100" / "seed0"),
-        RunDir(out / "passive_walk_steps600" / "seed0"),
+        RunDir(out / "passive_walk_steps50" / "seed0"),
+        RunDir(out / "passive_walk_steps300" / "seed0"),
     )
     proc = subprocess.Popen([sys.executable, "-m", "embody", *argv], env=ENV, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)  # fmt: skip
@@ -240,16 +240,16 @@ def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
             first_episode = long.episode(0).stat().st_mtime_ns  # a fresh start would delete and rewrite it
         os.kill(killed[-1][0], signal.SIGKILL)  # the job's own `embody run`, named by its lock
     killed_pids = [pid for pid, _ in killed]
-    assert killed[-1][1] < 600
+    assert killed[-1][1] < 300
     printed = proc.communicate(timeout=120)[0]
-    assert proc.returncode == 2 and "passive_walk_steps600/seed0: FAILED, exit -9 after 2 attempts" in printed
+    assert proc.returncode == 2 and "passive_walk_steps300/seed0: FAILED, exit -9 after 2 attempts" in printed
     assert short.is_finished() and not long.is_finished() and long.lock.exists()  # a stale lock is left
     assert [a["pid"] for a in _attempts(long.path)] == killed_pids
 
     assert main([*argv, "--status"]) == 0
     table = capsys.readouterr().out
-    assert " failed " in next(r for r in table.splitlines() if r.startswith("passive_walk_steps600/"))
-    assert " finished " in next(r for r in table.splitlines() if r.startswith("passive_walk_steps100/"))
+    assert " failed " in next(r for r in table.splitlines() if r.startswith("passive_walk_steps300/"))
+    assert " finished " in next(r for r in table.splitlines() if r.startswith("passive_walk_steps50/"))
 
     kept = {p: p.stat().st_mtime_ns for p in (short.done, short.metrics, long.meta)}
     short_attempts = _attempts(short.path)
@@ -260,7 +260,7 @@ def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
     assert long.episode(0).stat().st_mtime_ns == first_episode
     assert {p: p.stat().st_mtime_ns for p in kept} == kept and _attempts(short.path) == short_attempts
     rows = _rows(long.path)
-    assert [int(r["episode"]) for r in rows] == list(range(len(rows))) and int(rows[-1]["env_step"]) == 600
+    assert [int(r["episode"]) for r in rows] == list(range(len(rows))) and int(rows[-1]["env_step"]) == 300
     assert [a["rc"] for a in _attempts(long.path)] == [-9, -9, 0]
 
 
