@@ -38,7 +38,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--executor", choices=["local", "ray", "slurm"], default="local")
     parser.add_argument("--retries", type=int, default=1, help="reruns of a failed job (default 1)")
     parser.add_argument("--jobs", type=int, default=1, help="jobs at once (local; SLURM array parallelism)")
-    parser.add_argument("--threads-per-job", type=int, default=1, help="CPU threads of each job (local, ray)")
+    parser.add_argument("--threads-per-job", type=int,
+                        help="CPU threads of each job (default 1; ray: --cpus-per-job)")  # fmt: skip
     parser.add_argument("--cpus-per-job", type=float, help="ray: CPUs per task (default: --threads-per-job); "
                         "slurm: --cpus-per-task")  # fmt: skip
     parser.add_argument("--gpus-per-job", type=float,
@@ -90,7 +91,13 @@ def _report(total: int) -> object:
         count[0] += 1
         tries = f"{outcome.attempts} attempt{'s' if outcome.attempts > 1 else ''}"
         if outcome.ok:
-            print(f"[{count[0]}/{total}] {outcome.label}: finished ({tries}, {outcome.host})", flush=True)
+            how = outcome.message or f"{tries}, {outcome.host}"
+            print(f"[{count[0]}/{total}] {outcome.label}: finished ({how})", flush=True)
+        elif outcome.in_use:
+            print(
+                f"[{count[0]}/{total}] {outcome.label}: left to another process: {outcome.message}",
+                flush=True,
+            )
         else:
             print(f"[{count[0]}/{total}] {outcome.label}: FAILED, exit {outcome.returncode} after {tries}: "
                   f"{outcome.message} (log: {outcome.log})", flush=True)  # fmt: skip
@@ -129,10 +136,16 @@ def run(args: argparse.Namespace) -> int:
     if args.dry_run or not todo:
         return 0
     print(f"{len(todo)} of {len(jobs)} jobs to run on {args.executor}", flush=True)
-    outcomes = _execute(args, todo, out, extra, slurm)
+    try:
+        outcomes = _execute(args, todo, out, extra, slurm)
+    except KeyboardInterrupt:
+        print(
+            "\ninterrupted: the running jobs saved a checkpoint; rerun the sweep to resume them", flush=True
+        )
+        return 130
     if outcomes is None:
         return 0
-    failed = [o.label for o in outcomes if not o.ok]
+    failed = [o.label for o in outcomes if not o.ok and not o.in_use]
     if failed:
         raise UserError(f"{len(failed)} jobs failed ({', '.join(failed)}); rerun the sweep to resume them")
     return 0
@@ -144,16 +157,21 @@ def _execute(args: argparse.Namespace, todo: list, out: str, extra: list[str], s
     if args.executor == "local":
         from embody.sweep import local
 
-        return local.run(todo, out, extra, parallel=args.jobs, threads=args.threads_per_job,
+        return local.run(todo, out, extra, parallel=args.jobs, threads=args.threads_per_job or 1,
                          retries=args.retries, report=report)  # fmt: skip
     if args.executor == "ray":
         from embody.sweep import ray_tasks
 
-        return ray_tasks.run(todo, out, extra, address=args.address, cpus=args.cpus_per_job or args.threads_per_job,
-                             gpus=args.gpus_per_job or 0, threads=args.threads_per_job, retries=args.retries,
+        cpus = args.cpus_per_job or args.threads_per_job or 1
+        return ray_tasks.run(todo, out, extra, address=args.address, cpus=cpus, gpus=args.gpus_per_job or 0,
+                             threads=args.threads_per_job or max(1, int(cpus)), retries=args.retries,
                              report=report)  # fmt: skip
     from embody.sweep import slurm as on_slurm
 
+    if args.gpus_per_job is not None and args.gpus_per_job != int(args.gpus_per_job):
+        raise UserError(
+            f"--gpus-per-job {args.gpus_per_job}: SLURM gives whole GPUs (use --executor ray to share)"
+        )
     section = slurm.model_copy(update={k: v for k, v in {
         "partition": args.partition, "time": args.time,
         "gpus_per_job": None if args.gpus_per_job is None else int(args.gpus_per_job),
