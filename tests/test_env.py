@@ -58,8 +58,9 @@ def test_fall_termination_is_an_option() -> None:
 
 @pytest.mark.parametrize("omega", [2.0, -3.0])
 def test_constant_torque_at_known_speed_integrates_to_the_work(omega: float) -> None:
-    # A servo hip with an enormous rotor keeps its speed; in the air, nothing else loads it.
-    recipe = preset("torque_walk", STATE, "actuators.hip.armature=1e9", "actuators.hip.damping=0")
+    # A servo hip with an enormous rotor keeps its speed; in the air, nothing else loads it. At the recipe's
+    # largest armature, 1e4 kg·m², 753 N·m for 50 ms changes the speed by 0.004 rad/s (0.2 % of 2 rad/s).
+    recipe = preset("torque_walk", STATE, "actuators.hip.armature=1e4", "actuators.hip.damping=0")
     sim = Simulation(recipe)
     sim.reset()
     m, d = sim.model, sim.data

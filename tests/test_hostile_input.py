@@ -219,8 +219,8 @@ def test_metrics_with_a_bad_row_is_one_error_naming_it(
     ("damage", "expected"),
     [
         (
-            lambda p: np.savez(p, **{**dict(np.load(p)), "pelvis": np.zeros((10, 2))}),
-            "'pelvis' has shape (10, 2)",
+            lambda p: np.savez(p, **{**dict(np.load(p)), "root": np.zeros((10, 2))}),
+            "'root' has shape (10, 2)",
         ),
         (lambda p: np.savez(p, **{**dict(np.load(p)), "reward": np.zeros(7)}), "'reward' has 7 steps"),
         (
@@ -229,7 +229,7 @@ def test_metrics_with_a_bad_row_is_one_error_naming_it(
         ),
         (lambda p: p.write_bytes(p.read_bytes()[:200]), "unreadable npz"),
     ],
-    ids=["pelvis-columns", "steps-differ", "contacts-1d", "truncated"],
+    ids=["root-columns", "steps-differ", "contacts-1d", "truncated"],
 )
 def test_an_npz_of_the_wrong_shape_is_one_error_naming_it(
     synthetic: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], damage, expected: str

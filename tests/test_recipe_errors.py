@@ -239,7 +239,7 @@ CASES: list[tuple[str, Path | None, str, str, str]] = [
         "actuators.ankle.limit_solref[0]",
         "less than or equal to 1",
     ),
-    ("servo-armature", TORQUE, "actuators: {knee: {armature: 1.0e5}}", "actuators.knee.armature", "100"),
+    ("servo-armature", TORQUE, "actuators: {knee: {armature: 1.0e5}}", "actuators.knee.armature", "10000"),
     # passive: joint_spring
     (
         "spring-mount",

@@ -30,7 +30,7 @@ class JointMotorConfig(ActuatorConfig):
     """A torque motor on a joint mount, with its reflected rotor inertia and joint damping."""
 
     mount: str
-    armature: float = Field(ge=0, le=100, description="reflected rotor inertia [kg·m²]")
+    armature: float = Field(ge=0, le=1e4, description="reflected rotor inertia [kg·m²]")
     damping: float = Field(0.0, ge=0, le=1e4, description="joint viscous damping [N·m·s/rad]")
     limit_solref: Solref | None = Field(
         None, description="joint-limit (time constant, damping ratio); None keeps the body's"

@@ -13,7 +13,7 @@ class ServoConfig(JointMotorConfig):
     """The paper gives the armature (22.83 kg·m²) but not the damping, so a recipe must set it (see README)."""
 
     type: Literal["servo"] = "servo"
-    armature: float = Field(22.83, ge=0, le=100, description="reflected rotor inertia [kg·m²]")
+    armature: float = Field(22.83, ge=0, le=1e4, description="reflected rotor inertia [kg·m²]")
     damping: float = Field(ge=0, le=1e4, description="joint viscous damping [N·m·s/rad]; required")
     # MuJoCo scales a limit's stiffness by the joint's inertia: with a 22.83 kg·m² rotor a 20 ms limit still
     # stops 753 N·m within a degree, while a stiffer one turns each stop into a torque spike of thousands N·m.

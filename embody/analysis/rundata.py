@@ -78,9 +78,8 @@ def read_metrics(path: Path) -> dict[str, np.ndarray]:
 # Trailing shapes of the per-step arrays of an episode file (None: any size); all share the first axis, T.
 EPISODE_ARRAYS: dict[str, tuple[int | None, ...]] = {
     "joint_angles": (None,),
-    "foot_joint": (2,),
-    "foot_angle": (2,),
-    "pelvis": (3,),
+    "angles": (None,),
+    "root": (3,),
     "work_abs": (None,),
     "work_pos": (None,),
     "contacts": (2,),
