@@ -40,7 +40,7 @@ def resolve_device(name: str) -> str:
 def run(args: argparse.Namespace) -> int:
     """Load the recipe, apply the flags, and train (or resume) its run directory."""
     from embody import recipe as recipes
-    from embody import rundir
+    from embody import rundir, runlock
     from embody.envs.torchrl import make_env
     from embody.train import train
 
@@ -54,14 +54,16 @@ def run(args: argparse.Namespace) -> int:
     recipe = recipes.load(args.recipe, overrides)
     compose(recipe, args.recipe)  # every recipe error surfaces before the run directory is touched
     device = resolve_device(args.device)
-    run_dir = rundir.make(args.out, recipe.name, recipe.train.seed).path
+    run = rundir.make(args.out, recipe.name, recipe.train.seed)
+    run_dir = run.path
 
     def env_factory():  # the physics runs on the CPU whatever the learner's device
         return make_env(recipe, device="cpu")
 
     try:
-        summary = train(env_factory, recipe.agent, recipe.train, run_dir, device=device,
-                        recipe_yaml=recipes.dump(recipe), force=args.force, progress=not args.no_progress)  # fmt: skip
+        with runlock.hold(run.lock):  # one process per run dir: a second one exits 2 naming it
+            summary = train(env_factory, recipe.agent, recipe.train, run_dir, device=device,
+                            recipe_yaml=recipes.dump(recipe), force=args.force, progress=not args.no_progress)  # fmt: skip
     except KeyboardInterrupt:
         print(f"\ninterrupted: checkpoint saved in {run_dir}; run the same command to resume")
         return 130
