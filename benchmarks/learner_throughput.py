@@ -77,7 +77,7 @@ def bench_size(size: str, precision: str, iters: int, warmup: int, device: str) 
 
 BUFFER_PROBE = """
 import json, sys, torch
-from embody.replay import Replay
+from embody.training.replay import Replay
 
 def rss(field):
     for line in open("/proc/self/status"):
@@ -90,7 +90,7 @@ r = Replay(steps, "pixels", 24)
 frame = torch.randint(0, 256, (ep + 1, 1, 64, 64), dtype=torch.uint8)
 first = torch.arange(ep + 1) == 0
 while r.count < steps:
-    r.add_episode(frame, torch.randint(24, (ep + 1,)), torch.randn(ep + 1), first, torch.zeros(ep + 1, dtype=torch.bool))
+    r.add(frame, torch.randint(24, (ep + 1,)), torch.randn(ep + 1), first, torch.zeros(ep + 1, dtype=torch.bool))
 r.sample(16)
 row = r.buffer.storage[:1]
 per = sum(v.element_size() * v[0].numel() for v in row.values(include_nested=True, leaves_only=True))

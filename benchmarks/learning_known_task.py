@@ -19,7 +19,8 @@ import torch
 import yaml
 
 from embody.agents.dreamerv2 import DreamerV2Config
-from embody.train import TrainConfig, train
+from embody.training.config import TrainConfig
+from embody.training.loop import train
 
 # The tiny agent with a few CartPole-specific choices, all plain config overrides (results: seed 0, 2 busy cores).
 # Learning rates above DreamerV2's Atari set (model 3e-4, actor 1e-4, critic 2e-4), because the budget is only

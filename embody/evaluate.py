@@ -15,11 +15,11 @@ import numpy as np
 import torch
 
 from embody.analysis.summary import episode_summary
-from embody.checkpoint import latest_checkpoint
+from embody.training.checkpoint import latest_checkpoint
 from embody.env import make_env
-from embody.episode import run_episode
+from embody.training.episode import run_episode
 from embody.recipe import load
-from embody.train import make_agent
+from embody.training.loop import make_agent
 
 SNAPSHOT_EVERY = 5  # control steps between stored snapshot frames (0.25 s)
 FRAME_SIZE = (128, 160)  # multiples of 16, as video codecs want

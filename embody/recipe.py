@@ -84,7 +84,7 @@ def _union(reg: Registry, kind: str) -> Any:
 @cache
 def recipe_model() -> type[BaseModel]:
     """The Recipe pydantic model for the installed components."""
-    from embody.train import TrainConfig
+    from embody.training.config import TrainConfig
 
     reg = registry()
     fields: dict[str, Any] = {

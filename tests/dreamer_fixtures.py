@@ -6,13 +6,13 @@ import torch
 from torchrl.data import Composite, OneHot, Unbounded, UnboundedDiscrete
 
 from embody.agents.dreamerv2 import DreamerV2Agent, DreamerV2Config
-from embody.replay import Replay
+from embody.training.replay import Replay
 
 # Tiny nets are dominated by per-op overhead; extra threads only contend on a shared 2-core machine (7x slower).
 torch.set_num_threads(1)
 
 SMALL = {"size": "tiny", "deter": 32, "hidden": 32, "stoch": 8, "classes": 8, "mlp_units": 32, "cnn_depth": 4,
-         "batch_size": 4, "batch_length": 12, "horizon": 5, "precision": "fp32"}  # fmt: skip
+         "batch_size": 4, "batch_length": 12, "horizon": 5, "precision": "fp32", "compile": False}  # fmt: skip
 
 
 def config(**over: object) -> DreamerV2Config:
@@ -48,7 +48,7 @@ def synthetic_replay(pixels: bool, actions: int = 3, episodes: int = 8, length: 
         reward[0] = 0
         first = torch.arange(length) == 0
         terminal = torch.arange(length) == length - 1
-        replay.add_episode(obs, a, reward, first, terminal)
+        replay.add(obs, a, reward, first, terminal)
     return replay
 
 

@@ -124,7 +124,7 @@ def _first_losses(seed: int, precision: str = "fp32", pixels: bool = False) -> l
     ag = agent(pixels, seed=seed, precision=precision)
     replay = synthetic_replay(pixels)
     torch.manual_seed(seed + 1)
-    return [ag.update(replay.sample(4)) for _ in range(3)]
+    return [{k: float(v) for k, v in ag.update(replay.sample(4)).items()} for _ in range(3)]
 
 
 def test_same_seed_gives_the_same_first_three_updates() -> None:

@@ -19,10 +19,10 @@ from embody.cli import main
 
 TINY = [
     "--size", "tiny", "--steps", "200", "--no-progress",
-    "--set", "control.episode_steps=50", "--set", "train.prefill_episodes=2", "--set", "train.train_every=10",
+    "--set", "control.episode_steps=50", "--set", "train.prefill_episodes=2", "--set", "train.train_ratio=8",
     "--set", "train.checkpoint_every=100", "--set", "train.eval_every=100", "--set", "train.log_every=50",
     "--set", "agent.batch_size=4", "--set", "agent.batch_length=20", "--set", "train.torch_threads=1",
-    "--set", "train.replay_capacity=2000",
+    "--set", "train.replay_capacity=2000", "--set", "agent.compile=false",
 ]  # fmt: skip
 RUN_FILES = ["recipe.resolved.yaml", "meta.json", "metrics.csv", "eval.csv", "learning_curve.png", "DONE"]
 EPISODE_KEYS = {"joint_angles", "foot_joint", "pelvis", "work_abs", "work_pos", "contacts", "reward", "action"}

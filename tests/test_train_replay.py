@@ -6,7 +6,7 @@ from pathlib import Path
 
 import torch
 
-from embody.replay import Replay
+from embody.training.replay import Replay
 
 
 def _fill(replay: Replay, episodes: int, length: int, start: int = 0) -> int:
@@ -14,7 +14,7 @@ def _fill(replay: Replay, episodes: int, length: int, start: int = 0) -> int:
     for _ in range(episodes):
         idx = torch.arange(t, t + length)
         obs = idx.to(torch.float32).unsqueeze(-1).repeat(1, 3)  # the observation is the global step index
-        replay.add_episode(obs, idx % 2, idx.float(), torch.arange(length) == 0, torch.arange(length) == length - 1)
+        replay.add(obs, idx % 2, idx.float(), torch.arange(length) == 0, torch.arange(length) == length - 1)
         t += length
     return t
 
@@ -27,7 +27,11 @@ def test_slices_are_contiguous_in_time() -> None:
     steps = batch["observation"][..., 0]
     assert torch.equal(steps[:, 1:] - steps[:, :-1], torch.ones(16, 7))
     assert batch["action"].shape == (16, 8, 2) and torch.all(batch["action"].sum(-1) == 1)
-    assert torch.equal(batch["is_first"][..., 0], steps % 7 == 0)
+    # is_first where an episode starts, and on the first row of every slice (it starts from the zero state)
+    expected = steps % 7 == 0
+    expected[:, 0] = True
+    assert torch.equal(batch["is_first"][..., 0], expected)
+    assert not torch.all(steps[:, 0] % 7 == 0)  # some slices do start mid-episode, so the marking is real
 
 
 def test_slices_never_straddle_the_write_cursor(tmp_path: Path) -> None:
@@ -45,10 +49,19 @@ def test_slices_never_straddle_the_write_cursor(tmp_path: Path) -> None:
                                                 replay.buffer.storage[:]["observation"])  # fmt: skip
 
 
+def test_a_row_is_sampleable_as_soon_as_it_is_written() -> None:
+    replay = Replay(1000, "observation", 2, slice_len=4)
+    for t in range(6):  # one ongoing episode, written a step at a time as the loop does
+        replay.add(torch.full((1, 3), float(t)), torch.tensor([t % 2]), torch.tensor([0.0]),
+                   torch.tensor([t == 0]), torch.tensor([False]))  # fmt: skip
+    seen = {int(s) for _ in range(20) for s in replay.sample(8)["observation"][..., 0].flatten()}
+    assert seen == set(range(6))  # the newest row (step 5) is in some slice before the episode has ended
+
+
 def test_pixels_are_stored_as_uint8_one_frame_per_step() -> None:
     replay = Replay(50, "pixels", 24, slice_len=5)
     frames = torch.randint(0, 255, (12, 1, 64, 64), dtype=torch.uint8)
-    replay.add_episode(frames, torch.zeros(12, dtype=torch.long), torch.zeros(12), torch.arange(12) == 0,
+    replay.add(frames, torch.zeros(12, dtype=torch.long), torch.zeros(12), torch.arange(12) == 0,
                        torch.zeros(12, dtype=torch.bool))  # fmt: skip
     stored = replay.buffer.storage[:12]
     assert stored["pixels"].dtype == torch.uint8 and stored["pixels"].shape == (12, 1, 64, 64)

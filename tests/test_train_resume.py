@@ -14,19 +14,20 @@ import numpy as np
 import pytest
 import torch
 
-from embody.checkpoint import saved_replay_capacity
+from embody.training.checkpoint import saved_replay_capacity
 from embody.cli import UserError
-from embody.replay import Replay
+from embody.training.replay import Replay
 
 SCRIPT = """
 import sys, torch
 torch.set_num_threads(1)
 from torchrl.envs import GymEnv
 from embody.agents.dreamerv2 import DreamerV2Config
-from embody.train import TrainConfig, train
+from embody.training.config import TrainConfig
+from embody.training.loop import train
 agent = DreamerV2Config(size="tiny", deter=32, hidden=32, stoch=4, classes=4, mlp_units=32, batch_size=4,
-                        batch_length=10, horizon=3, train_every=10, precision="fp32")
-cfg = TrainConfig(steps=int(sys.argv[2]), prefill_episodes=3, eval_every=200, eval_episodes=1,
+                        batch_length=10, horizon=3, precision="fp32", compile=False)
+cfg = TrainConfig(steps=int(sys.argv[2]), prefill_episodes=3, train_ratio=4, eval_every=200, eval_episodes=1,
                   checkpoint_every=int(sys.argv[3]), log_every=100, replay_capacity=5000, seed=1)
 train(lambda: GymEnv("CartPole-v1"), agent, cfg, sys.argv[1], progress=False)
 """
@@ -118,7 +119,8 @@ def test_ctrl_c_saves_a_checkpoint(tmp_path: Path) -> None:
 
 def test_finished_run_is_not_overwritten_without_force(tmp_path: Path) -> None:
     from embody.agents.dreamerv2 import DreamerV2Config
-    from embody.train import TrainConfig, train
+    from embody.training.config import TrainConfig
+    from embody.training.loop import train
 
     (tmp_path / "DONE").write_text("{}")
     with pytest.raises(UserError, match="--force"):

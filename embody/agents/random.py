@@ -26,6 +26,8 @@ class RandomAgent:
             raise ValueError(f"the random agent needs a one-hot discrete action spec, got {action_spec}")
         self.num_actions = int(action_spec.shape[-1])
 
+    sequence_shape = None  # it does not learn, so it needs no update batches
+
     def reset(self) -> None:
         """Nothing to reset: the policy has no state."""
 
@@ -33,11 +35,6 @@ class RandomAgent:
         """A uniformly random one-hot action (A,)."""
         idx = torch.randint(self.num_actions, ())
         return torch.nn.functional.one_hot(idx, self.num_actions).float()
-
-    def policy(self, td: TensorDict, explore: bool = True) -> TensorDict:
-        """TorchRL-style policy: writes a random one-hot ``action`` into ``td``."""
-        td["action"] = self.act().to(torch.long)
-        return td
 
     def update(self, batch: TensorDict) -> dict[str, float]:
         """The random policy does not learn."""

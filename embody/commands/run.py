@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     """Load the recipe, apply the flags, and train (or resume) its run directory."""
     from embody import recipe as recipes
     from embody.env import make_env
-    from embody.train import train
+    from embody.training.loop import train
 
     overrides = list(args.overrides)
     if args.size:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import Any
 
 import torch
@@ -10,7 +12,11 @@ from torch import Tensor, nn
 
 from embody.agents.dreamerv2.behavior import Behavior
 from embody.agents.dreamerv2.config import DreamerV2Config
-from embody.agents.dreamerv2.world_model import State, WorldModel, autocast
+from embody.agents.dreamerv2.world_model import State, WorldModel, autocast, sample_onehot
+
+# Inductor's on-disk cache: a second process (or run) with the same shapes loads the compiled steps instead of
+# compiling them again. Kept out of /tmp so that it survives reboots; TORCHINDUCTOR_CACHE_DIR overrides it.
+os.environ.setdefault("TORCHINDUCTOR_CACHE_DIR", str(Path.home() / ".cache" / "embody" / "torchinductor"))
 
 
 def observation_key(observation_spec: Any) -> str:
@@ -44,13 +50,21 @@ class DreamerV2Agent:
         self.behavior = Behavior(cfg, self.num_actions).to(self.device)
 
         def adam(params: Any, lr: float) -> torch.optim.Optimizer:
-            return torch.optim.AdamW(params, lr=lr, eps=cfg.adam_eps, weight_decay=cfg.weight_decay)
+            # fused: one kernel for all parameters instead of a loop of small ones
+            return torch.optim.AdamW(params, lr=lr, eps=cfg.adam_eps, weight_decay=cfg.weight_decay, fused=True)
 
         self.model_opt = adam(self.world_model.parameters(), cfg.model_lr)
         self.actor_opt = adam(self.behavior.actor.parameters(), cfg.actor_lr)
         self.critic_opt = adam(self.behavior.critic.parameters(), cfg.critic_lr)
         self._state: State | None = None
         self._prev_action: Tensor | None = None
+        if cfg.compile:
+            compile_steps(self.world_model, self.behavior, self.device)
+
+    @property
+    def sequence_shape(self) -> tuple[int, int]:
+        """(batch size, sequence length) of the batches ``update`` trains on."""
+        return int(self.cfg.batch_size), int(self.cfg.batch_length)
 
     # ----- acting -----
     def reset(self) -> None:
@@ -68,50 +82,48 @@ class DreamerV2Agent:
         with autocast(self.cfg.precision, self.device):
             embed = wm.encode(obs.to(self.device).unsqueeze(0))
             state = wm.rssm.obs_step(self._state, self._prev_action, embed)
+            logits = self.behavior.actor(torch.cat([state.h, state.z.flatten(-2)], -1)).float()
         self._state = State(state.h.float(), state.z.float())
-        action = self.behavior.policy(self._state.feat(), explore)
+        if explore:
+            action = sample_onehot(torch.softmax(logits, -1))
+        else:
+            action = nn.functional.one_hot(logits.argmax(-1), self.num_actions).float()
         self._prev_action = action
         return action[0].cpu()  # the env lives on the CPU whatever the learner's device
 
-    def policy(self, td: TensorDict, explore: bool = True) -> TensorDict:
-        """TorchRL-style policy: reads the observation from ``td`` and writes a one-hot ``action``."""
-        td["action"] = self.act(td[self.obs_key], explore).to(torch.long)
-        return td
-
     # ----- learning -----
-    def _clip_step(self, loss: Tensor, module: nn.Module, opt: torch.optim.Optimizer) -> float:
+    def _clip_step(self, loss: Tensor, module: nn.Module, opt: torch.optim.Optimizer) -> Tensor:
         opt.zero_grad(set_to_none=True)
         loss.backward()
         norm = nn.utils.clip_grad_norm_(module.parameters(), self.cfg.grad_clip)
         opt.step()
-        return float(norm)
+        return norm.detach()
 
     def _update_world_model(self, batch: TensorDict) -> tuple[State, dict[str, Tensor]]:
         wm_loss, post, metrics = self.world_model.loss(batch)
-        metrics["model_grad_norm"] = torch.tensor(self._clip_step(wm_loss, self.world_model, self.model_opt))
+        metrics["model_grad_norm"] = self._clip_step(wm_loss, self.world_model, self.model_opt)
         return post, metrics
 
-    def update_world_model(self, batch: TensorDict) -> dict[str, float]:
-        """One world-model step only (no behaviour learning) → its scalar losses."""
+    def update_world_model(self, batch: TensorDict) -> dict[str, Tensor]:
+        """One world-model step only (no behaviour learning) → its scalar losses (0-d tensors on the device)."""
         _, metrics = self._update_world_model(batch.to(self.device))
-        return {k: float(v.detach()) for k, v in metrics.items()}
+        return {k: v.detach() for k, v in metrics.items()}
 
-    def update(self, batch: TensorDict) -> dict[str, float]:
-        """One DreamerV2 update (world model, then actor and critic in imagination) → scalar losses.
+    def update(self, batch: TensorDict) -> dict[str, Tensor]:
+        """One DreamerV2 update (world model, then actor and critic in imagination) → scalar losses as 0-d
+        tensors on the device (no host sync; the caller reduces them when it logs).
 
         ``batch`` is (B, T) with the keys documented in ``world_model``; ``action`` is one-hot float."""
-        batch = batch.to(self.device)
+        batch = batch.to(self.device, non_blocking=True)
         post, metrics = self._update_world_model(batch)
         start = State(post.h.reshape(-1, post.h.shape[-1]), post.z.reshape(-1, *post.z.shape[-2:]))
         terminal = batch["is_terminal"].reshape(-1)
         actor_loss, critic_loss, bmetrics = self.behavior.loss(self.world_model, start, terminal)
         metrics.update(bmetrics)
-        metrics["actor_grad_norm"] = torch.tensor(self._clip_step(actor_loss, self.behavior.actor, self.actor_opt))
-        metrics["critic_grad_norm"] = torch.tensor(
-            self._clip_step(critic_loss, self.behavior.critic, self.critic_opt)
-        )
+        metrics["actor_grad_norm"] = self._clip_step(actor_loss, self.behavior.actor, self.actor_opt)
+        metrics["critic_grad_norm"] = self._clip_step(critic_loss, self.behavior.critic, self.critic_opt)
         self.behavior.step_slow_critic()
-        return {k: float(v.detach()) for k, v in metrics.items()}
+        return {k: v.detach() for k, v in metrics.items()}
 
     # ----- checkpoints -----
     def state_dict(self) -> dict[str, Any]:
@@ -133,6 +145,14 @@ class DreamerV2Agent:
         self.actor_opt.load_state_dict(state["actor_opt"])
         self.critic_opt.load_state_dict(state["critic_opt"])
         self.behavior.updates = int(state["updates"])
+
+
+def compile_steps(world_model: WorldModel, behavior: Behavior, device: torch.device) -> None:
+    """Swap in ``torch.compile``d versions of the per-step functions: the RSSM observe step and the imagination
+    step (actor, prior and sampling). On CUDA they run as CUDA graphs (``mode="reduce-overhead"``)."""
+    mode = "reduce-overhead" if device.type == "cuda" else None
+    world_model.rssm.step = torch.compile(world_model.rssm.observe_step, mode=mode, dynamic=False)
+    behavior.step = torch.compile(behavior.imagine_step, mode=mode, dynamic=False)
 
 
 def make_dreamerv2(

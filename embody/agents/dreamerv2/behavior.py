@@ -9,6 +9,7 @@ import torch
 from torch import Tensor, nn
 
 from embody.agents.dreamerv2.config import DreamerV2Config
+from embody.agents.dreamerv2.heads import glorot_init, stacked_mlp
 from embody.agents.dreamerv2.world_model import (
     State,
     WorldModel,
@@ -39,37 +40,55 @@ class Behavior(nn.Module):
         super().__init__()
         self.cfg = cfg
         units, layers = int(cfg.mlp_units), int(cfg.mlp_layers)
-        self.actor = mlp(cfg.feat_size, actions, units, layers)
-        self.critic = mlp(cfg.feat_size, 1, units, layers)
+        self.actor = glorot_init(mlp(cfg.feat_size, actions, units, layers))
+        self.critic = glorot_init(mlp(cfg.feat_size, 1, units, layers))
         self.slow_critic = copy.deepcopy(self.critic).requires_grad_(False)
         self.updates = 0
+        self.wm: WorldModel | None = None  # set by ``imagine`` (not a submodule); read by ``imagine_step``
+        self.step = self.imagine_step  # the agent swaps in a compiled version
 
-    def policy(self, feat: Tensor, explore: bool) -> Tensor:
-        """One-hot action from the actor: a sample when exploring, the mode otherwise."""
-        with autocast(self.cfg.precision, feat.device):
+    def imagine_step(self, h: Tensor, z: Tensor, u_action: Tensor, u_state: Tensor) -> tuple[Tensor, ...]:
+        """One imagined step from the state (h, z): the actor's action (sampled with ``u_action`` (N, 1)),
+        its log-prob and entropy (with actor gradients), and the prior's next state (sampled with ``u_state``
+        (N, S, 1), no gradients) → (next h, next z, log-prob (N,), entropy (N,))."""
+        assert self.wm is not None
+        feat = torch.cat([h, z.flatten(-2)], -1)
+        with autocast(self.cfg.precision, h.device):
             logits = self.actor(feat).float()
-        if explore:
-            return sample_onehot(torch.softmax(logits, -1))
-        return nn.functional.one_hot(logits.argmax(-1), logits.shape[-1]).float()
+        logp = torch.log_softmax(logits, -1)
+        action = sample_onehot(logp.detach().exp(), u_action)
+        logp_action = (action * logp).sum(-1)
+        entropy = -(logp.exp() * logp).sum(-1)
+        with torch.no_grad(), autocast(self.cfg.precision, h.device):
+            h, prior = self.wm.rssm.img_step(State(h, z), action)
+            z = sample_straight_through(prior, u_state)
+        return h.float(), z, logp_action, entropy
 
     def imagine(self, wm: WorldModel, start: State) -> tuple[Tensor, Tensor, Tensor]:
         """Roll the prior forward H steps under the actor from N start states (dynamics without gradients).
 
         Returns feats (H+1, N, F), the actions' log-probs (H, N) and entropies (H, N), both with actor gradients."""
-        cfg, dev = self.cfg, start.h.device
-        state, feats, logps, ents = start, [start.feat()], [], []
-        for _ in range(cfg.horizon):
-            with autocast(cfg.precision, dev):
-                logits = self.actor(feats[-1]).float()
-            logp = torch.log_softmax(logits, -1)
-            action = sample_onehot(logp.detach().exp())
-            logps.append((action * logp).sum(-1))
-            ents.append(-(logp.exp() * logp).sum(-1))
-            with torch.no_grad(), autocast(cfg.precision, dev):
-                h, prior = wm.rssm.img_step(state, action)
-                state = State(h.float(), sample_straight_through(prior))
-            feats.append(state.feat())
+        cfg, dev, n = self.cfg, start.h.device, start.h.shape[0]
+        object.__setattr__(self, "wm", wm)  # a plain reference: the world model's weights are not the behaviour's
+        u_action = torch.rand(cfg.horizon, n, 1, device=dev)
+        u_state = torch.rand(cfg.horizon, n, wm.rssm.stoch, 1, device=dev)
+        h, z, feats, logps, ents = start.h, start.z, [start.feat()], [], []
+        for t in range(cfg.horizon):
+            h, z, logp, ent = self.step(h, z, u_action[t], u_state[t])
+            feats.append(torch.cat([h, z.flatten(-2)], -1))
+            logps.append(logp), ents.append(ent)
         return torch.stack(feats), torch.stack(logps), torch.stack(ents)
+
+    def targets(self, wm: WorldModel, feats: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+        """Without gradients: r̂ and ĉ of feats[1:] and the slow critic's value of every feat, (H, N) (H, N)
+        (H+1, N). With ``fused_heads`` the three heads run as one stack over all H+1 feats."""
+        with torch.no_grad(), autocast(self.cfg.precision, feats.device):
+            if self.cfg.fused_heads:
+                reward, disc, slow = stacked_mlp(feats, [wm.reward, wm.discount, self.slow_critic])
+                reward, disc = reward[1:], disc[1:]
+            else:
+                reward, disc, slow = wm.reward(feats[1:]), wm.discount(feats[1:]), self.slow_critic(feats)
+        return reward.squeeze(-1).float(), torch.sigmoid(disc.squeeze(-1).float()), slow.squeeze(-1).float()
 
     def loss(self, wm: WorldModel, start: State, is_terminal: Tensor) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
         """Actor and critic losses from N detached start states → (actor loss, critic loss, metrics).
@@ -78,11 +97,8 @@ class Behavior(nn.Module):
         both averaged over (H, N); w_t = (1 − terminal(s_0))·Π_{i≤t} γ·ĉ(s_i) is the chance s_t is reached."""
         cfg, dev = self.cfg, start.h.device
         feats, logp, ent = self.imagine(wm, State(start.h.detach(), start.z.detach()))
+        reward, cont, slow = self.targets(wm, feats)
         with torch.no_grad():
-            with autocast(cfg.precision, dev):
-                reward = wm.reward(feats[1:]).squeeze(-1).float()
-                cont = torch.sigmoid(wm.discount(feats[1:]).squeeze(-1).float())
-                slow = self.slow_critic(feats).squeeze(-1).float()
             disc = cfg.discount * cont
             target = lambda_return(reward, slow[1:], disc, cfg.discount_lambda)
             alive0 = 1.0 - is_terminal.float()
@@ -96,10 +112,8 @@ class Behavior(nn.Module):
                    "imag_return": target.mean(), "imag_reward": reward.mean()}  # fmt: skip
         return actor_loss, critic_loss, metrics
 
-    def step_slow_critic(self) -> bool:
-        """Count one update; copy the critic into the slow critic every ``slow_critic_update``. True on a copy."""
+    def step_slow_critic(self) -> None:
+        """Count one update; copy the critic into the slow critic every ``slow_critic_update``."""
         self.updates += 1
         if self.updates % self.cfg.slow_critic_update == 0:
             self.slow_critic.load_state_dict(self.critic.state_dict())
-            return True
-        return False

@@ -1,4 +1,11 @@
-"""DreamerV2 hyperparameters: the published Atari (discrete-action) defaults, scaled by a named size preset.
+"""DreamerV2 hyperparameters, scaled by a named size preset.
+
+The world model's KL term is DreamerV2's DMC pairing (scale 1.0 with 1 free nat), the published choice for
+continuous physics seen through a camera, which is what the paper's robots are; Atari's pairing is scale 0.1
+with no free nats. Mixing the two (0.1 with 1 free nat) leaves the prior with an effective weight of 0.08 and
+no gradient whenever the batch's KL is under 1 nat. The actor is Atari's (REINFORCE gradients and entropy
+1e-3, since the actions are discrete), as are the discount head's loss scale (DMC tasks never terminate, so
+DMC has no discount head) and the learning rates.
 
 Every field can be overridden from a recipe's ``agent:`` section. Size-dependent fields default to ``None``
 and are filled from ``SIZES[size]`` unless the recipe sets them explicitly.
@@ -39,8 +46,8 @@ class DreamerV2Config(BaseModel):
 
     # World model loss.
     kl_balance: float = 0.8
-    kl_free: float = 1.0  # nats, applied to the KL summed over the categoricals
-    kl_scale: float = 0.1
+    kl_free: float = 1.0  # nats, applied to the KL summed over the categoricals (DMC)
+    kl_scale: float = 1.0  # DMC (Atari: 0.1, with no free nats)
     reward_scale: float = 1.0
     discount_scale: float = 5.0  # DreamerV2 Atari loss scale of the discount head
     image_scale: float = 1.0
@@ -50,7 +57,6 @@ class DreamerV2Config(BaseModel):
     discount_lambda: float = 0.95
     horizon: int = 15
     actor_entropy: float = 1e-3
-    actor_grad: Literal["reinforce"] = "reinforce"
     slow_critic_update: int = 100  # copy the critic into the slow target every N updates
 
     # Optimisation.
@@ -62,9 +68,12 @@ class DreamerV2Config(BaseModel):
     weight_decay: float = 1e-6
     batch_size: int = 16
     batch_length: int = 50
-    train_every: int = 5  # one update every N env steps
 
     precision: Literal["bf16", "fp32"] = "bf16"
+    # Speed: torch.compile the RSSM observe step and the imagination step (cached by inductor on disk), and
+    # run the heads that read the same features as one stack. Both change speed only, not the function.
+    compile: bool = True
+    fused_heads: bool = True
 
     @model_validator(mode="after")
     def _fill_size(self) -> DreamerV2Config:

@@ -15,6 +15,7 @@ from tensordict import TensorDict
 from torch import Tensor, nn
 
 from embody.agents.dreamerv2.config import DreamerV2Config
+from embody.agents.dreamerv2.heads import glorot_init, stacked_mlp
 
 
 def mlp(inp: int, out: int, units: int, layers: int) -> nn.Sequential:
@@ -99,17 +100,20 @@ class LayerNormGRUCell(nn.Module):
         return update * cand + (1 - update) * h
 
 
-def sample_onehot(probs: Tensor) -> Tensor:
-    """One-hot sample of each categorical in (..., K) by inverse CDF (far cheaper than ``multinomial`` here)."""
-    u = torch.rand(*probs.shape[:-1], 1, device=probs.device, dtype=probs.dtype)
+def sample_onehot(probs: Tensor, u: Tensor | None = None) -> Tensor:
+    """One-hot sample of each categorical in (..., K) by inverse CDF (far cheaper than ``multinomial`` here),
+    from the uniform noise ``u`` (..., 1) when given (drawn outside compiled code, so that compiled and eager
+    steps sample alike)."""
+    if u is None:
+        u = torch.rand(*probs.shape[:-1], 1, device=probs.device, dtype=probs.dtype)
     idx = (probs.cumsum(-1) < u).sum(-1).clamp(max=probs.shape[-1] - 1)
     return F.one_hot(idx, probs.shape[-1]).to(probs.dtype)
 
 
-def sample_straight_through(logits: Tensor) -> Tensor:
+def sample_straight_through(logits: Tensor, u: Tensor | None = None) -> Tensor:
     """One-hot sample per categorical with straight-through gradients: (..., S, K) logits → (..., S, K)."""
     probs = torch.softmax(logits.float(), -1)
-    return sample_onehot(probs.detach()) + probs - probs.detach()
+    return sample_onehot(probs.detach(), u) + probs - probs.detach()
 
 
 def categorical_kl(lhs_logits: Tensor, rhs_logits: Tensor) -> Tensor:
@@ -152,6 +156,7 @@ class RSSM(nn.Module):
         self.prior_net = nn.Sequential(nn.Linear(self.deter, hidden), nn.ELU(), nn.Linear(hidden, flat))
         self.post_in = nn.Linear(self.deter + embed, hidden)
         self.post_out = nn.Sequential(nn.ELU(), nn.Linear(hidden, flat))
+        self.step = self.observe_step  # the agent swaps in a compiled version
 
     def initial(self, batch: int, device: torch.device, dtype: torch.dtype = torch.float32) -> State:
         """The zero state DreamerV2 starts every episode from."""
@@ -169,28 +174,40 @@ class RSSM(nn.Module):
         return h, self._logits(self.prior_net(h))
 
     def observe(
-        self, embed: Tensor, action: Tensor, is_first: Tensor, state: State | None = None
+        self, embed: Tensor, action: Tensor, is_first: Tensor, state: State | None = None, noise: Tensor | None = None
     ) -> tuple[State, Tensor, Tensor]:
         """Filter a sequence: embed (B, T, E), action (B, T, A), is_first (B, T) →
-        (posterior states (B, T, ·), posterior logits (B, T, S, K), prior logits (B, T, S, K))."""
+        (posterior states (B, T, ·), posterior logits (B, T, S, K), prior logits (B, T, S, K)).
+
+        ``noise`` (T, B, S, 1) uniform draws the posterior samples use (drawn here if not given); each step
+        runs ``self.step`` (``observe_step``, or its compiled version)."""
         B, T = embed.shape[:2]
         state = state or self.initial(B, embed.device, embed.dtype)
+        if noise is None:
+            noise = torch.rand(T, B, self.stoch, 1, device=embed.device)
         # The embedding half of the posterior layer does not depend on h: one batched matmul for all steps.
-        w_h, w_e = self.post_in.weight.split([self.deter, embed.shape[-1]], dim=1)
-        e_part = F.linear(embed, w_e, self.post_in.bias)
-        keep = (~is_first).to(embed.dtype).unsqueeze(-1)
+        w_e = self.post_in.weight[:, self.deter :]
+        e_part = F.linear(embed, w_e, self.post_in.bias).transpose(0, 1)  # (T, B, hidden)
+        keep = (~is_first).to(embed.dtype).t().unsqueeze(-1)  # (T, B, 1)
+        action = action.transpose(0, 1)
         hs, zs, post_logits = [], [], []
         h, z = state.h, state.z
         for t in range(T):
-            k = keep[:, t]
-            h, z, a = h * k, z * k.unsqueeze(-1), action[:, t] * k  # reset the state at episode starts
-            h = self.gru(self.img_in(torch.cat([z.flatten(-2), a], -1)), h)
-            logits = self._logits(self.post_out(F.linear(h, w_h) + e_part[:, t]))
-            z = sample_straight_through(logits).to(h.dtype)
+            h, z, logits = self.step(h, z, action[t], e_part[t], keep[t], noise[t])
             hs.append(h), zs.append(z), post_logits.append(logits)
         h_all = torch.stack(hs, 1)
         prior = self._logits(self.prior_net(h_all))  # batched over all steps: it is not needed inside the loop
         return State(h_all, torch.stack(zs, 1)), torch.stack(post_logits, 1), prior
+
+    def observe_step(
+        self, h: Tensor, z: Tensor, action: Tensor, e_part: Tensor, keep: Tensor, noise: Tensor
+    ) -> tuple[Tensor, Tensor, Tensor]:
+        """One posterior step of ``observe``: reset where ``keep`` is 0, then GRU and posterior sample.
+        (B, deter), (B, S, K), (B, A), (B, hidden), (B, 1), (B, S, 1) → new h, new z, posterior logits."""
+        h, z, a = h * keep, z * keep.unsqueeze(-1), action * keep  # reset the state at episode starts
+        h = self.gru(self.img_in(torch.cat([z.flatten(-2), a], -1)), h)
+        logits = self._logits(self.post_out(F.linear(h, self.post_in.weight[:, : self.deter]) + e_part))
+        return h, sample_straight_through(logits, noise).to(h.dtype), logits
 
     def obs_step(self, state: State, action: Tensor, embed: Tensor) -> State:
         """One filtering step for acting: (previous state, previous action, embedding) → posterior state."""
@@ -219,6 +236,19 @@ class WorldModel(nn.Module):
         self.rssm = RSSM(cfg, embed, actions)
         self.reward = mlp(feat, 1, units, layers)
         self.discount = mlp(feat, 1, units, layers)
+        glorot_init(self)
+
+    def heads(self, feat: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+        """Reconstruction, reward and discount logit of features (N, F): (N, *obs), (N,), (N,).
+
+        With ``fused_heads`` the MLP heads run as one stack (the state-vector decoder included)."""
+        if not self.cfg.fused_heads:
+            return self.decoder(feat), self.reward(feat).squeeze(-1), self.discount(feat).squeeze(-1)
+        if self.obs_key == "pixels":
+            reward, disc = stacked_mlp(feat, [self.reward, self.discount])
+            return self.decoder(feat), reward.squeeze(-1), disc.squeeze(-1)
+        recon, reward, disc = stacked_mlp(feat, [self.decoder, self.reward, self.discount])
+        return recon, reward.squeeze(-1), disc.squeeze(-1)
 
     def preprocess(self, obs: Tensor) -> Tensor:
         """uint8 pixels → float in [−0.5, 0.5]; vectors pass through as float."""
@@ -231,7 +261,7 @@ class WorldModel(nn.Module):
         x = x.reshape(-1, *x.shape[len(lead) :])
         return self.encoder(x).reshape(*lead, -1)
 
-    def loss(self, batch: TensorDict) -> tuple[Tensor, State, dict[str, Tensor]]:
+    def loss(self, batch: TensorDict, noise: Tensor | None = None) -> tuple[Tensor, State, dict[str, Tensor]]:
         """World-model loss on a (B, T) batch → (scalar loss, posterior states, per-term scalar losses).
 
         image: ½‖x − x̂‖² summed over observation dims (the Normal(·,1) NLL without its constant), mean over B·T;
@@ -242,13 +272,12 @@ class WorldModel(nn.Module):
         with autocast(cfg.precision, obs.device):
             embed = self.encode(obs)
             post, post_logits, prior_logits = self.rssm.observe(
-                embed, batch["action"].to(embed.dtype), batch["is_first"].reshape(obs.shape[:2])
+                embed, batch["action"].to(embed.dtype), batch["is_first"].reshape(obs.shape[:2]), noise=noise
             )
             feat = post.feat()
-            recon = self.decoder(feat.reshape(-1, feat.shape[-1]))
-            reward = self.reward(feat).squeeze(-1)
-            disc_logit = self.discount(feat).squeeze(-1)
+            recon, reward, disc_logit = self.heads(feat.reshape(-1, feat.shape[-1]))
         B, T = obs.shape[:2]
+        reward, disc_logit = reward.reshape(B, T), disc_logit.reshape(B, T)
         recon = recon.float().reshape(target.shape)
         image = 0.5 * (recon - target).pow(2).reshape(B, T, -1).sum(-1).mean()
         rew = 0.5 * (reward.float() - batch["reward"].reshape(B, T).float()).pow(2).mean()

@@ -2,8 +2,10 @@
 
 One row per env step, in DreamerV2's layout: the observation reached at step t (pixels stay uint8, one frame per
 row, never stacked), the action index taken *before* it, the reward received on arriving, ``is_first`` (the row
-after a reset; action and reward are 0 there) and ``is_terminal``. Completed episodes are added whole, as in
-DreamerV2. Sequences may cross episode boundaries: ``is_first`` resets the RSSM state there.
+after a reset; action and reward are 0 there) and ``is_terminal``. The loop writes each step as it happens, so
+the episode being collected is sampled like the finished ones. Sequences may cross episode boundaries:
+``is_first`` resets the RSSM state there, and the first row of every sampled slice is marked ``is_first`` too
+(as in DreamerV2), since the slice starts from the zero state whatever came before it.
 
 The sampler's trajectory key is the buffer *lap* (write index // capacity), so that a slice never straddles
 the write cursor of the circular storage, where old and new data meet.
@@ -22,7 +24,7 @@ from torchrl.data import LazyMemmapStorage, LazyTensorStorage, SliceSampler, Ten
 
 
 class Replay:
-    """Sequence replay for DreamerV2: ``add_episode`` whole episodes, ``sample`` (B, T) batches."""
+    """Sequence replay for DreamerV2: ``add`` rows (one step or many), ``sample`` (B, T) batches."""
 
     def __init__(
         self,
@@ -45,10 +47,9 @@ class Replay:
     def __len__(self) -> int:
         return len(self.buffer)
 
-    def add_episode(
-        self, obs: Tensor, action: Tensor, reward: Tensor, is_first: Tensor, is_terminal: Tensor
-    ) -> None:
-        """Append T rows: obs (T, *obs_shape), action index (T,), reward (T,), is_first (T,), is_terminal (T,)."""
+    def add(self, obs: Tensor, action: Tensor, reward: Tensor, is_first: Tensor, is_terminal: Tensor) -> None:
+        """Append T rows (T = 1 for one env step): obs (T, *obs_shape), action index, reward, is_first and
+        is_terminal (T,) each."""
         T = obs.shape[0]
         lap = (torch.arange(self.count, self.count + T) // self.capacity).to(torch.int32)
         rows = TensorDict(
@@ -85,7 +86,9 @@ class Replay:
             },
             batch_size=[batch_size * T],
         )
-        return td.reshape(batch_size, T)
+        td = td.reshape(batch_size, T)
+        td["is_first"][:, 0] = True  # every slice starts from the zero state
+        return td
 
     def dumps(self, path: str | Path) -> None:
         """Write the buffer (storage, sampler, writer) and the row count to the directory ``path``."""

@@ -1,4 +1,5 @@
-"""One episode of a TorchRL env under an agent, recorded for the replay buffer, metrics.csv and the npz file.
+"""One episode of a TorchRL env under an agent, step by step: each step's replay row as it happens, and the
+record that metrics.csv and the npz file read once it ends.
 
 The EmbodyEnv extras (``("reward_terms", name)`` and ``("diagnostics", key)`` in each step's output) are
 recorded when present and simply absent otherwise, so plain Gym envs work.
@@ -6,9 +7,9 @@ recorded when present and simply absent otherwise, so plain Gym envs work.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch
@@ -16,9 +17,25 @@ from torch import Tensor
 from torchrl.envs.utils import step_mdp
 
 
+class Row(NamedTuple):
+    """One replay row in DreamerV2's layout: the observation reached, the action index taken before it, the
+    reward received on arriving, whether it follows a reset, and whether it is terminal."""
+
+    obs: Tensor
+    action: int
+    reward: float
+    is_first: bool
+    is_terminal: bool
+
+    def batch(self) -> tuple[Tensor, Tensor, Tensor, Tensor, Tensor]:
+        """The row as five one-row tensors, the layout of ``Replay.add``."""
+        return (self.obs.unsqueeze(0), torch.tensor([self.action]), torch.tensor([self.reward]),
+                torch.tensor([self.is_first]), torch.tensor([self.is_terminal]))  # fmt: skip
+
+
 @dataclass
 class Episode:
-    """A finished episode: T actions and rewards, T+1 observations (the reset one first)."""
+    """An episode so far: T actions and rewards, T+1 observations (the reset one first)."""
 
     obs: list[Tensor] = field(default_factory=list)
     actions: list[int] = field(default_factory=list)
@@ -36,21 +53,6 @@ class Episode:
     def total_return(self) -> float:
         """Undiscounted sum of rewards."""
         return float(sum(self.rewards))
-
-    def replay_rows(self) -> tuple[Tensor, Tensor, Tensor, Tensor, Tensor]:
-        """(obs, action before, reward on arrival, is_first, is_terminal), each T+1 rows, DreamerV2's layout."""
-        n = self.length + 1
-        is_first = torch.zeros(n, dtype=torch.bool)
-        is_first[0] = True
-        is_terminal = torch.zeros(n, dtype=torch.bool)
-        is_terminal[-1] = self.terminated  # a time-limit truncation is not terminal: the critic bootstraps
-        return (
-            torch.stack(self.obs),
-            torch.tensor([0] + self.actions, dtype=torch.long),
-            torch.tensor([0.0] + self.rewards, dtype=torch.float32),
-            is_first,
-            is_terminal,
-        )
 
     def term_sums(self) -> dict[str, float]:
         """Per reward term, its sum over the episode."""
@@ -85,14 +87,13 @@ def _leaves(td: Any, key: str) -> dict[str, Tensor]:
     return {str(k): v for k, v in sub.items()}
 
 
-def run_episode(
-    env: Any, agent: Any, obs_key: str, explore: bool = True, on_step: Callable[[], None] | None = None
-) -> Episode:
-    """Reset ``env``, act with ``agent.act`` until done, and call ``on_step()`` after every env step."""
-    ep = Episode()
+def play(env: Any, agent: Any, obs_key: str, ep: Episode, explore: bool = True) -> Iterator[Row]:
+    """Reset ``env`` and act with ``agent.act`` until done, recording into ``ep`` and yielding each replay row
+    as it happens: the reset row first, then one per env step."""
     td = env.reset()
     agent.reset()
     ep.obs.append(td[obs_key].clone())
+    yield Row(ep.obs[-1], 0, 0.0, True, False)
     dtype = env.action_spec.dtype
     while True:
         action = agent.act(td[obs_key], explore)
@@ -107,9 +108,20 @@ def run_episode(
         for name, value in _leaves(nxt, "diagnostics").items():
             ep.diags.setdefault(name, []).append(value.detach().cpu().numpy().copy())
         done = bool(nxt["done"].any())
+        # A time-limit truncation is not terminal: the critic bootstraps through it.
         ep.terminated = bool(nxt.get("terminated", nxt["done"]).any())
         td = step_mdp(td)
-        if on_step is not None:
-            on_step()
+        yield Row(ep.obs[-1], ep.actions[-1], ep.rewards[-1], False, ep.terminated)
         if done:
-            return ep
+            return
+
+
+def run_episode(
+    env: Any, agent: Any, obs_key: str, explore: bool = True, on_step: Callable[[], None] | None = None
+) -> Episode:
+    """A whole episode: ``play`` to the end, calling ``on_step()`` after every env step."""
+    ep = Episode()
+    for row in play(env, agent, obs_key, ep, explore):
+        if on_step is not None and not row.is_first:
+            on_step()
+    return ep

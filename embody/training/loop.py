@@ -1,0 +1,367 @@
+"""The training loop: prefill, collect with the policy, update at the replay ratio, evaluate, checkpoint, resume.
+
+Each env step's replay row is written as it happens, so updates sample the episode being collected like the
+finished ones. Evaluations, checkpoints and ``metrics.csv`` rows happen at episode boundaries, so a checkpoint
+always matches a whole number of metrics rows; resuming truncates rows written after the last checkpoint (and
+the replay rows of a half-run episode are not in the checkpoint, so they are simply gone). Ctrl-C logs the
+partial episode as a truncated one and takes the same finish path as a finished run, without ``DONE``. The
+loop is written against the EmbodyEnv keys (``reward_terms``, ``diagnostics``) but treats them as optional, so
+any TorchRL env with a one-hot action (e.g. ``GymEnv('CartPole-v1')``) trains too.
+
+An agent declares ``sequence_shape``: the (batch size, sequence length) of its update batches, or None if it
+does not learn.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import random
+import shutil
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch.utils.tensorboard import SummaryWriter
+from tqdm import tqdm
+
+from embody.agents.random import RandomAgent
+from embody.training.checkpoint import (
+    load_checkpoint,
+    read_rows,
+    save_checkpoint,
+    saved_replay_capacity,
+    write_meta,
+)
+from embody.training.config import TrainConfig
+from embody.training.episode import Episode, play, run_episode
+from embody.training.replay import Replay
+from embody.training.schedule import Every, Ratio
+
+__all__ = ["TrainConfig", "make_agent", "plot_learning_curve", "train"]
+
+
+def make_agent(agent_config: Any, observation_spec: Any, action_spec: Any, device: str) -> Any:
+    """Build the agent through the registry, so that plugin agents work like the built-in ones."""
+    from embody.registry import registry
+
+    factory = registry().get("agent", agent_config.type).factory
+    return factory(agent_config, observation_spec, action_spec, device)
+
+
+def replay_capacity(cfg: TrainConfig, saved: int | None) -> int:
+    """Rows to allocate: a resumed run keeps its buffer's; a new one needs no more than its budget can fill.
+
+    A run of N steps writes N rows plus one reset row per episode; 1.25 N + 1000 covers episodes of four steps
+    or more on average, and the ring buffer drops the oldest rows if a run writes more."""
+    return saved if saved is not None else min(cfg.replay_capacity, cfg.steps + cfg.steps // 4 + 1000)
+
+
+class _CsvLog:
+    """Append-only CSV with a header fixed by the first row (or the existing file)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.columns: list[str] | None = None
+        if path.exists():
+            with path.open() as f:
+                header = f.readline().strip()
+            self.columns = header.split(",") if header else None
+
+    def append(self, row: dict[str, Any]) -> None:
+        new = not self.path.exists() or self.columns is None
+        if self.columns is None:
+            self.columns = list(row)
+        with self.path.open("a", newline="") as f:
+            writer = csv.DictWriter(f, self.columns, extrasaction="ignore", restval="")
+            if new:
+                writer.writeheader()
+            writer.writerow(row)
+
+
+def _fresh_run_dir(run_dir: Path) -> None:
+    """Remove the outputs of a run that never reached a checkpoint (or is being forced over)."""
+    for name in ("metrics.csv", "eval.csv", "tb", "episodes", "checkpoints", "replay_memmap", "DONE",
+                 "learning_curve.png"):  # fmt: skip
+        p = run_dir / name
+        if p.is_dir():
+            shutil.rmtree(p)
+        elif p.exists():
+            p.unlink()
+
+
+def train(
+    env_factory: Callable[[], Any],
+    agent_config: Any,
+    train_config: TrainConfig,
+    run_dir: str | Path,
+    *,
+    device: str = "cpu",
+    recipe_yaml: str | None = None,
+    force: bool = False,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Train (or resume) one run in ``run_dir`` and return the final counters.
+
+    ``env_factory()`` builds a TorchRL env (called once for training and once, lazily, for evaluation).
+    Raises ``UserError`` if the run is finished and ``force`` is false. KeyboardInterrupt saves a checkpoint
+    and is re-raised."""
+    cfg, run_dir = train_config, Path(run_dir)
+    resuming = _prepare_run_dir(run_dir, agent_config, cfg, recipe_yaml, force)
+    _seed(cfg)
+    env = env_factory()
+    env.set_seed(cfg.seed)
+    agent = make_agent(agent_config, env.observation_spec, env.action_spec, device)
+    run = _Run(env_factory, env, agent, cfg, run_dir, device, resuming, progress)
+    interrupted = False
+    try:
+        while run.counters["env_step"] < cfg.steps:
+            run.collect_episode()
+    except KeyboardInterrupt:
+        interrupted = True
+    summary = run.finish(complete=not interrupted)
+    if interrupted:
+        raise KeyboardInterrupt
+    return summary
+
+
+def _prepare_run_dir(run_dir: Path, agent_config: Any, cfg: TrainConfig, recipe_yaml: str | None, force: bool) -> bool:
+    """Refuse a finished run, clear a fresh one, store the resolved recipe; True when resuming."""
+    from embody.cli import UserError  # TODO: embody.errors once main has it
+
+    if (run_dir / "DONE").exists() and not force:
+        raise UserError(f"{run_dir} is a finished run; pass --force to overwrite it")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    resuming = not force and (run_dir / "checkpoints" / "latest").exists()
+    if not resuming:
+        _fresh_run_dir(run_dir)
+    (run_dir / "episodes").mkdir(exist_ok=True)
+    resolved = recipe_yaml if recipe_yaml is not None else _yaml(agent_config, cfg)
+    if resuming and _changed_beyond_train(run_dir / "recipe.resolved.yaml", resolved):
+        raise UserError(f"{run_dir}: the recipe changed (beyond its train section) since the run started; "
+                        "pass --force to start over")  # fmt: skip
+    (run_dir / "recipe.resolved.yaml").write_text(resolved)
+    return resuming
+
+
+def _seed(cfg: TrainConfig) -> None:
+    if cfg.torch_threads:
+        torch.set_num_threads(cfg.torch_threads)
+    random.seed(cfg.seed)
+    np.random.seed(cfg.seed)
+    torch.manual_seed(cfg.seed)
+
+
+def _obs_key(env: Any) -> str:
+    return "pixels" if "pixels" in env.observation_spec.keys() else "observation"
+
+
+class _Run:
+    """One run's state: env, agent, replay, counters, schedules and logs; the loop's steps are its methods."""
+
+    def __init__(self, env_factory: Callable[[], Any], env: Any, agent: Any, cfg: TrainConfig, run_dir: Path,
+                 device: str, resuming: bool, progress: bool) -> None:  # fmt: skip
+        self.env_factory, self.env, self.agent, self.cfg, self.run_dir = env_factory, env, agent, cfg, run_dir
+        self.obs_key = _obs_key(env)
+        self.prefill_agent = RandomAgent(env.action_spec)
+        self.eval_env: Any = None
+        self.current: Episode | None = None  # the episode being collected
+        batch, length = agent.sequence_shape or (1, 1)
+        ckpt_root = run_dir / "checkpoints"
+        capacity = replay_capacity(cfg, saved_replay_capacity(ckpt_root) if resuming else None)
+        self.replay = Replay(capacity, self.obs_key, int(env.action_spec.shape[-1]), length,
+                             memmap_dir=run_dir / "replay_memmap" if cfg.memmap else None)  # fmt: skip
+        self.batch_size = batch
+        self.counters: dict[str, Any] = {"env_step": 0, "episode": 0, "updates": 0, "learn_start": None}
+        if resuming:
+            self.counters.update(load_checkpoint(ckpt_root, agent, self.replay))
+            read_rows(run_dir / "metrics.csv", keep=lambda r: int(r["episode"]) < self.counters["episode"])
+            read_rows(run_dir / "eval.csv", keep=lambda r: int(r["env_step"]) <= self.counters["env_step"])
+            env.set_seed(cfg.seed + self.counters["episode"])  # env RNGs cannot be checkpointed in general
+        else:
+            write_meta(run_dir / "meta.json", device=device)
+        step, start = self.counters["env_step"], self.counters["learn_start"]
+        self.ratio = Ratio(cfg.train_ratio, batch * length, start=start or 0)
+        self.ratio.owed(step if start is not None else 0)  # a resumed run owes nothing for the steps it did
+        self.eval_every, self.ckpt_every = Every(cfg.eval_every, step), Every(cfg.checkpoint_every, step)
+        self.log_every = Every(cfg.log_every, step)
+        self.logs = _Logs(run_dir, step if resuming else None, float(getattr(env, "control_dt", 1.0)), cfg)
+        self.pbar = tqdm(total=cfg.steps, initial=step, unit="step", disable=not progress,
+                         dynamic_ncols=True, desc=run_dir.name)  # fmt: skip
+        self.start_time, self.start_step = time.time(), step
+
+    @property
+    def learning(self) -> bool:
+        """Whether learning has started (after the prefill and once a whole slice is stored)."""
+        return self.counters["learn_start"] is not None
+
+    def collect_episode(self) -> None:
+        """One episode, each step's row into the replay as it happens; updates as the ratio owes them."""
+        prefill = self.counters["episode"] < self.cfg.prefill_episodes
+        self.current = Episode()
+        for row in play(self.env, self.prefill_agent if prefill else self.agent, self.obs_key, self.current):
+            self.replay.add(*row.batch())
+            if not row.is_first:
+                self._env_step(prefill)
+        self._end_episode()
+        if self.eval_every.due(self.counters["env_step"]) and self.learning:
+            self._evaluate()
+        if self.ckpt_every.due(self.counters["env_step"]):
+            self._checkpoint()
+
+    def _env_step(self, prefill: bool) -> None:
+        c = self.counters
+        c["env_step"] += 1
+        self.pbar.update(1)
+        if not prefill and not self.learning and self.agent.sequence_shape and len(self.replay) >= self.replay.slice_len:
+            c["learn_start"] = c["env_step"]
+            self.ratio.start = c["env_step"]
+            for _ in range(self.cfg.pretrain_updates):
+                self._update()
+        if self.learning:
+            for _ in range(self.ratio.owed(c["env_step"])):
+                self._update()
+        if self.log_every.due(c["env_step"]):
+            self.logs.updates(c["env_step"])
+
+    def _update(self) -> None:
+        self.logs.add_update(self.agent.update(self.replay.sample(self.batch_size)))
+        self.counters["updates"] += 1
+
+    def _end_episode(self) -> None:
+        ep, self.current = self.current, None
+        assert ep is not None
+        self.logs.episode(ep, self.counters["env_step"], self.counters["episode"])
+        self.counters["episode"] += 1
+        self.pbar.set_postfix(ret=f"{ep.total_return:.1f}", ep=self.counters["episode"], refresh=False)
+
+    def _evaluate(self) -> None:
+        """Greedy-policy episodes on a separate env; one eval.csv row with the mean return and length."""
+        if self.eval_env is None:
+            self.eval_env = self.env_factory()
+            self.eval_env.set_seed(self.cfg.seed + 10_000)
+        eps = [run_episode(self.eval_env, self.agent, self.obs_key, explore=False)
+               for _ in range(self.cfg.eval_episodes)]  # fmt: skip
+        self.logs.evaluation(eps, self.counters["env_step"], self.counters["episode"])
+
+    def _checkpoint(self) -> None:
+        save_checkpoint(self.run_dir / "checkpoints", self.agent, self.replay, self.counters,
+                        keep=self.cfg.keep_checkpoints)  # fmt: skip
+        self.logs.writer.flush()
+
+    def finish(self, complete: bool) -> dict[str, Any]:
+        """The one finish path: log a partial episode, checkpoint, close the logs, plot; ``DONE`` if complete."""
+        if self.current is not None and self.current.length:
+            self._end_episode()  # interrupted: its steps are in the replay and the counters, so it gets its row
+        self._checkpoint()
+        self.pbar.close()
+        self.logs.close()
+        plot_learning_curve(self.run_dir)
+        elapsed = time.time() - self.start_time
+        summary = {**self.counters, "seconds": elapsed,
+                   "steps_per_second": (self.counters["env_step"] - self.start_step) / max(elapsed, 1e-9)}  # fmt: skip
+        if complete:
+            (self.run_dir / "DONE").write_text(json.dumps(summary, indent=2))
+        return summary
+
+
+class _Logs:
+    """metrics.csv, eval.csv, TensorBoard, and the update metrics summed on the device between log points."""
+
+    def __init__(self, run_dir: Path, purge_step: int | None, dt: float, cfg: TrainConfig) -> None:
+        self.run_dir, self.dt, self.save_episodes = run_dir, dt, cfg.save_episodes
+        self.metrics, self.evals = _CsvLog(run_dir / "metrics.csv"), _CsvLog(run_dir / "eval.csv")
+        self.writer = SummaryWriter(str(run_dir / "tb"), purge_step=purge_step)
+        self.sums: dict[str, torch.Tensor] = {}
+        self.n = 0
+
+    def add_update(self, metrics: dict[str, Any]) -> None:
+        """Add one update's metrics (0-d tensors, on any device) without a host sync."""
+        for k, v in metrics.items():
+            self.sums[k] = self.sums[k] + v if k in self.sums else torch.as_tensor(v).detach().clone()
+        self.n += 1
+
+    def updates(self, step: int) -> None:
+        """Write the mean of each update metric since the last call (one host transfer for all of them)."""
+        if self.n:
+            names = list(self.sums)
+            values = torch.stack([self.sums[k].float() for k in names]).cpu().tolist()
+            for k, v in zip(names, values, strict=True):
+                self.writer.add_scalar(f"train/{k}", v / self.n, step)
+        self.sums, self.n = {}, 0
+
+    def episode(self, ep: Episode, step: int, idx: int) -> None:
+        """One metrics.csv row, TensorBoard scalars and (optionally) the npz trajectory of an episode."""
+        row: dict[str, Any] = {"env_step": step, "episode": idx, "return": ep.total_return}
+        row.update(ep.term_sums())
+        row.update(ep.summary())
+        row["length"] = ep.length
+        self.metrics.append(row)
+        for k, v in row.items():
+            if k not in ("env_step", "episode") and v != "":
+                self.writer.add_scalar(f"episode/{k}", float(v), step)
+        if self.save_episodes:
+            np.savez(self.run_dir / "episodes" / f"ep{idx:06d}.npz", **ep.arrays(self.dt))
+
+    def evaluation(self, eps: list[Episode], step: int, idx: int) -> None:
+        """One eval.csv row: the mean return and length of greedy episodes."""
+        ret = float(np.mean([e.total_return for e in eps]))
+        length = float(np.mean([e.length for e in eps]))
+        self.evals.append({"env_step": step, "episode": idx, "return": ret, "length": length})
+        self.writer.add_scalar("eval/return", ret, step)
+
+    def close(self) -> None:
+        """Flush and close TensorBoard."""
+        self.writer.close()
+
+
+def _changed_beyond_train(path: Path, new_yaml: str) -> bool:
+    """Whether a resumed run's recipe differs from the stored one outside ``train`` (which may grow steps)."""
+    import yaml
+
+    if not path.exists():
+        return False
+    old, new = yaml.safe_load(path.read_text()) or {}, yaml.safe_load(new_yaml) or {}
+    old.pop("train", None), new.pop("train", None)
+    return old != new
+
+
+def _yaml(agent_config: Any, train_config: TrainConfig) -> str:
+    import yaml
+
+    return yaml.safe_dump({"agent": agent_config.model_dump(), "train": train_config.model_dump()}, sort_keys=False)
+
+
+def plot_learning_curve(run_dir: str | Path) -> Path | None:
+    """Write ``learning_curve.png``: episode returns (and their running mean, and eval returns) vs env step."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    run_dir = Path(run_dir)
+    rows = read_rows(run_dir / "metrics.csv")
+    if not rows:
+        return None
+    steps = np.array([float(r["env_step"]) for r in rows])
+    rets = np.array([float(r["return"]) for r in rows])
+    window = max(1, min(10, len(rets)))
+    smooth = np.convolve(rets, np.ones(window) / window, mode="valid")
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(steps, rets, ".", alpha=0.35, label="episode return")
+    ax.plot(steps[window - 1 :], smooth, label=f"mean of last {window}")
+    evals = read_rows(run_dir / "eval.csv")
+    if evals:
+        ax.plot([float(r["env_step"]) for r in evals], [float(r["return"]) for r in evals], "o-", label="eval")
+    ax.set_xlabel("env step")
+    ax.set_ylabel("return")
+    ax.set_title(run_dir.parent.name + "/" + run_dir.name)
+    ax.legend()
+    fig.tight_layout()
+    out = run_dir / "learning_curve.png"
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
