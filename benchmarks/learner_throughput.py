@@ -1,30 +1,39 @@
-"""Learner throughput of DreamerV2: seconds and FLOPs per full update, against this machine's matmul rates.
+"""Learner throughput of DreamerV2: seconds per update, eager against compiled, with FLOPs and matmul rates.
 
-For each size (64×64 grayscale, 24 actions, batch 16 × 50, horizon 15) it prints the median seconds per full
-update (world model + actor + critic) after warm-up, the FLOPs of one update (``torch.utils.flop_counter``,
-matmuls and convolutions), the achieved FLOP/s, and the fp32 and bf16 matmul FLOP/s measured in the same run.
-It also prints the replay buffer's bytes per stored step and the peak RSS of a 100,000-step pixel buffer.
+For each size and precision it times full updates (world model + actor + critic, batch 16 × 50, horizon 15,
+24 actions) of three variants in turn, alternating them so that a busy machine slows each alike:
 
-    .venv/bin/python benchmarks/learner_throughput.py --sizes tiny,dmc,paper --precision bf16 --iters 5
+* ``unfused``: eager, the heads one after another (``compile: false, fused_heads: false``): the baseline;
+* ``eager``: eager with the fused heads;
+* ``compiled``: the shipped default (``compile: true``, fused heads).
+
+It prints the median (and min) seconds per update, the ratio to the baseline, FLOPs per update
+(``torch.utils.flop_counter``: matmuls and convolutions), the achieved FLOP/s, and the fp32 and bf16 matmul
+rates measured in the same run; then the share of a compiled update spent in each part (convolutions, RSSM
+steps, heads and losses, optimiser steps), measured by timing each part alone with its backward pass.
+
+    python benchmarks/learner_throughput.py --threads 2                       # 64×64 pixels: tiny, dmc, paper
+    python benchmarks/learner_throughput.py --obs state --sizes tiny --threads 1  # the state-observation agent
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
-import subprocess
 import sys
 import time
+from typing import Any
 
 import torch
 from tensordict import TensorDict
 from torch.utils.flop_counter import FlopCounterMode
-from torchrl.data import Composite, OneHot, UnboundedDiscrete
+from torchrl.data import Composite, OneHot, Unbounded, UnboundedDiscrete
 
 from embody.agents.dreamerv2 import DreamerV2Agent, DreamerV2Config
 
-ACTIONS = 24
+ACTIONS, STATE_DIM = 24, 20
+VARIANTS = {"unfused": {"compile": False, "fused_heads": False}, "eager": {"compile": False},
+            "compiled": {"compile": True}}  # fmt: skip
 
 
 def matmul_flops(dtype: torch.dtype, n: int = 2048, seconds: float = 1.5) -> float:
@@ -39,103 +48,145 @@ def matmul_flops(dtype: torch.dtype, n: int = 2048, seconds: float = 1.5) -> flo
     return 2 * n**3 * reps / (time.perf_counter() - t0)
 
 
-def make_batch(B: int, T: int) -> TensorDict:
-    """A random (B, T) pixel batch in the agent's update layout."""
+def make_batch(obs: str, B: int, T: int) -> TensorDict:
+    """A random (B, T) batch in the agent's update layout (uint8 64×64 frames, or a state vector)."""
     g = torch.Generator().manual_seed(0)
     action = torch.nn.functional.one_hot(torch.randint(ACTIONS, (B, T), generator=g), ACTIONS).float()
     is_first = torch.zeros(B, T, 1, dtype=torch.bool)
     is_first[:, 0] = True
-    return TensorDict({
-        "pixels": torch.randint(0, 256, (B, T, 1, 64, 64), dtype=torch.uint8, generator=g),
-        "action": action, "reward": torch.randn(B, T, 1, generator=g), "is_first": is_first,
-        "is_terminal": torch.zeros(B, T, 1, dtype=torch.bool),
-    }, batch_size=[B, T])  # fmt: skip
+    if obs == "pixels":
+        x = {"pixels": torch.randint(0, 256, (B, T, 1, 64, 64), dtype=torch.uint8, generator=g)}
+    else:
+        x = {"observation": torch.randn(B, T, STATE_DIM, generator=g)}
+    return TensorDict({**x, "action": action, "reward": torch.randn(B, T, 1, generator=g), "is_first": is_first,
+                       "is_terminal": torch.zeros(B, T, 1, dtype=torch.bool)}, batch_size=[B, T])  # fmt: skip
 
 
-def bench_size(size: str, precision: str, iters: int, warmup: int, device: str) -> dict[str, float]:
-    """Median seconds per update and FLOPs per update of one size."""
+def make_agent(obs: str, size: str, precision: str, device: str, **over: Any) -> DreamerV2Agent:
+    """A seeded agent of one variant."""
     torch.manual_seed(0)
-    cfg = DreamerV2Config(size=size, precision=precision)
-    obs = Composite(pixels=UnboundedDiscrete(shape=(1, 64, 64), dtype=torch.uint8))
-    agent = DreamerV2Agent(cfg, obs, OneHot(ACTIONS), device)
-    batch = make_batch(cfg.batch_size, cfg.batch_length).to(device)
-    for _ in range(warmup):
-        agent.update(batch)
-    times = []
+    cfg = DreamerV2Config(size=size, precision=precision, **over)
+    if obs == "pixels":
+        spec = Composite(pixels=UnboundedDiscrete(shape=(1, 64, 64), dtype=torch.uint8))
+    else:
+        spec = Composite(observation=Unbounded(shape=(STATE_DIM,)))
+    return DreamerV2Agent(cfg, spec, OneHot(ACTIONS), device)
+
+
+def _timed(fn: Any, device: str) -> float:
+    t0 = time.perf_counter()
+    fn()
+    if device == "cuda":
+        torch.cuda.synchronize()
+    return time.perf_counter() - t0
+
+
+def bench(obs: str, size: str, precision: str, iters: int, device: str) -> dict[str, Any]:
+    """Seconds per update of each variant (alternated), FLOPs per update, and the compiled update's parts."""
+    agents = {name: make_agent(obs, size, precision, device, **over) for name, over in VARIANTS.items()}
+    batch = make_batch(obs, 16, 50).to(device)
+    compile_s = _timed(lambda: [agents["compiled"].update(batch) for _ in range(2)], device)
+    for name in ("unfused", "eager"):
+        agents[name].update(batch)
+    times: dict[str, list[float]] = {name: [] for name in agents}
     for _ in range(iters):
-        t0 = time.perf_counter()
-        agent.update(batch)
-        if device == "cuda":
-            torch.cuda.synchronize()
-        times.append(time.perf_counter() - t0)
+        for name, agent in agents.items():
+            times[name].append(_timed(lambda a=agent: a.update(batch), device))
     with FlopCounterMode(display=False) as counter:
-        agent.update(batch)
-    params = sum(p.numel() for m in (agent.world_model, agent.behavior) for p in m.parameters())
-    return {"seconds": statistics.median(times), "min": min(times), "flops": counter.get_total_flops(),
-            "params": params}  # fmt: skip
+        agents["eager"].update(batch)
+    return {"times": times, "flops": counter.get_total_flops(), "compile_s": compile_s,
+            "parts": parts(agents["compiled"], batch, device)}  # fmt: skip
 
 
-BUFFER_PROBE = """
-import json, sys, torch
-from embody.training.replay import Replay
+def parts(agent: DreamerV2Agent, batch: TensorDict, device: str, reps: int = 3) -> dict[str, float]:
+    """Seconds of each part of an update run alone with its backward pass (median of ``reps``)."""
+    wm, bh, cfg = agent.world_model, agent.behavior, agent.cfg
+    from embody.agents.dreamerv2.world_model import autocast
 
-def rss(field):
-    for line in open("/proc/self/status"):
-        if line.startswith(field):
-            return int(line.split()[1])
+    obs = batch[wm.obs_key]
+    dev = torch.device(device)
 
-steps, ep = int(sys.argv[1]), 500
-base = rss("VmRSS:")
-r = Replay(steps, "pixels", 24)
-frame = torch.randint(0, 256, (ep + 1, 1, 64, 64), dtype=torch.uint8)
-first = torch.arange(ep + 1) == 0
-while r.count < steps:
-    r.add(frame, torch.randint(24, (ep + 1,)), torch.randn(ep + 1), first, torch.zeros(ep + 1, dtype=torch.bool))
-r.sample(16)
-row = r.buffer.storage[:1]
-per = sum(v.element_size() * v[0].numel() for v in row.values(include_nested=True, leaves_only=True))
-print(json.dumps({"bytes_per_step": per, "rss_kib": rss("VmRSS:"), "peak_rss_kib": rss("VmHWM:"), "base_rss_kib": base}))
-"""
+    def conv() -> None:
+        with autocast(cfg.precision, dev):
+            embed = wm.encode(obs)
+            recon = wm.decoder(torch.randn(obs.shape[0] * obs.shape[1], cfg.feat_size, device=dev))
+        (embed.float().mean() + recon.float().mean()).backward()
 
+    with torch.no_grad(), autocast(cfg.precision, dev):
+        embed = wm.encode(obs)
+    post = None
 
-def buffer_probe(steps: int) -> dict[str, float]:
-    """Fill a fresh pixel buffer in a subprocess (so its peak RSS is the buffer's own) and report memory."""
-    out = subprocess.run([sys.executable, "-c", BUFFER_PROBE, str(steps)], capture_output=True, text=True, check=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    def rssm() -> None:
+        nonlocal post
+        with autocast(cfg.precision, dev):
+            post, _, _ = wm.rssm.observe(embed.detach(), batch["action"], batch["is_first"][..., 0])
+        post.h.float().mean().backward()
+        start = type(post)(post.h.detach().reshape(-1, cfg.deter).float(),
+                           post.z.detach().reshape(-1, cfg.stoch, cfg.classes).float())  # fmt: skip
+        feats, logp, ent = bh.imagine(wm, start)
+        (logp.mean() + ent.mean()).backward()
+
+    def heads() -> None:
+        assert post is not None
+        feat = post.feat().detach().float()
+        B, T = obs.shape[:2]
+        logits = torch.zeros(B, T, cfg.stoch, cfg.classes, device=dev)
+        total, _ = wm.objective(
+            obs, feat, logits, logits, batch["reward"][..., 0], batch["is_terminal"][..., 0]
+        )
+        start = type(post)(post.h.detach().reshape(-1, cfg.deter).float(),
+                           post.z.detach().reshape(-1, cfg.stoch, cfg.classes).float())  # fmt: skip
+        with torch.no_grad():
+            feats, logp, ent = bh.imagine(wm, start)
+        a, c, _ = bh.objective(
+            feats, logp.requires_grad_(), ent.requires_grad_(), batch["is_terminal"].reshape(-1)
+        )
+        (total + a + c).backward()
+
+    def optimiser() -> None:
+        for opt in (agent.model_opt, agent.actor_opt, agent.critic_opt):
+            opt.step()
+
+    out = {}
+    for name, fn in (("conv", conv), ("rssm", rssm), ("heads", heads), ("optimiser", optimiser)):
+        if name == "conv" and wm.obs_key != "pixels":
+            continue
+        fn()
+        out[name] = statistics.median(_timed(fn, device) for _ in range(reps))
+        for m in (wm, bh):
+            m.zero_grad(set_to_none=True)
+    return out
 
 
 def main() -> int:
-    """Run the measurements and print a table."""
+    """Run the measurements and print the tables."""
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--obs", choices=["pixels", "state"], default="pixels")
     p.add_argument("--sizes", default="tiny,dmc,paper")
-    p.add_argument("--precision", default="bf16", help="comma list of bf16 and/or fp32")
-    p.add_argument("--iters", type=int, default=5, help="timed updates per size (median reported)")
-    p.add_argument("--warmup", type=int, default=2)
-    p.add_argument("--threads", type=int, default=0, help="torch threads (0 = torch's default)")
+    p.add_argument("--precision", default="bf16,fp32", help="comma list of bf16 and/or fp32")
+    p.add_argument("--iters", type=int, default=5, help="timed updates per variant (median reported)")
+    p.add_argument("--threads", type=int, default=2, help="torch threads (0 = torch's default)")
     p.add_argument("--device", default="cpu")
-    p.add_argument("--buffer-steps", type=int, default=100_000, help="0 skips the buffer probe")
     args = p.parse_args()
     if args.threads:
         torch.set_num_threads(args.threads)
-    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, device {args.device}")
+    print(
+        f"torch {torch.__version__}, {torch.get_num_threads()} threads, device {args.device}, obs {args.obs}"
+    )
     f32, b16 = matmul_flops(torch.float32), matmul_flops(torch.bfloat16)
     print(f"matmul 2048²: fp32 {f32 / 1e9:.0f} GFLOP/s, bf16 {b16 / 1e9:.0f} GFLOP/s")
-    print(f"{'size':>6} {'prec':>5} {'params':>8} {'s/update':>9} {'min':>6} {'GFLOP/upd':>10} {'GFLOP/s':>8} "
-          f"{'% fp32 mm':>9} {'% bf16 mm':>9}")  # fmt: skip
+    print(f"{'size':>6} {'prec':>5} {'unfused s':>9} {'eager s':>8} {'compiled s':>10} {'speed-up':>8} "
+          f"{'GFLOP/upd':>9} {'GFLOP/s':>8} {'% bf16 mm':>9} {'compile s':>9}  parts of a compiled update")  # fmt: skip
     for size in args.sizes.split(","):
         for prec in args.precision.split(","):
-            r = bench_size(size, prec, args.iters, args.warmup, args.device)
-            rate = r["flops"] / r["seconds"]
-            print(f"{size:>6} {prec:>5} {r['params'] / 1e6:>7.1f}M {r['seconds']:>9.2f} {r['min']:>6.2f} "
-                  f"{r['flops'] / 1e9:>10.1f} {rate / 1e9:>8.1f} {100 * rate / f32:>8.0f}% {100 * rate / b16:>8.0f}%",
-                  flush=True)  # fmt: skip
-    if args.buffer_steps:
-        m = buffer_probe(args.buffer_steps)
-        extra = (m["rss_kib"] - m["base_rss_kib"]) / 2**20
-        print(f"replay: {m['bytes_per_step']} bytes/step (uint8 1×64×64 frame + action, reward, flags, lap); "
-              f"{args.buffer_steps:,}-step buffer peak RSS {m['peak_rss_kib'] / 2**20:.2f} GiB "
-              f"(the filled buffer adds {extra:.2f} GiB to the interpreter's RSS); 1,000,000 steps ≈ "
-              f"{m['bytes_per_step'] * 1e6 / 2**30:.2f} GiB of storage")  # fmt: skip
+            r = bench(args.obs, size, prec, args.iters, args.device)
+            med = {k: statistics.median(v) for k, v in r["times"].items()}
+            rate = r["flops"] / med["compiled"]
+            total = sum(r["parts"].values())
+            shares = ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in r["parts"].items())
+            print(f"{size:>6} {prec:>5} {med['unfused']:>9.3f} {med['eager']:>8.3f} {med['compiled']:>10.3f} "
+                  f"{med['unfused'] / med['compiled']:>7.2f}× {r['flops'] / 1e9:>9.1f} {rate / 1e9:>8.1f} "
+                  f"{100 * rate / b16:>8.0f}% {r['compile_s']:>9.0f}  {shares}", flush=True)  # fmt: skip
     return 0
 
 

@@ -15,10 +15,10 @@ import numpy as np
 import torch
 
 from embody.analysis.summary import episode_summary
-from embody.training.checkpoint import latest_checkpoint
 from embody.env import make_env
-from embody.training.episode import run_episode
 from embody.recipe import load
+from embody.training.checkpoint import latest_checkpoint
+from embody.training.episode import run_episode
 from embody.training.loop import make_agent
 
 SNAPSHOT_EVERY = 5  # control steps between stored snapshot frames (0.25 s)
@@ -99,7 +99,7 @@ def evaluate(
 def _openloop(agent: Any, ep: Any, out: Path, context: int = 5, length: int = 50) -> None:
     from embody.agents.dreamerv2.openloop import openloop
 
-    obs, prev_action, *_ = ep.replay_rows()
+    obs, prev_action = torch.stack(ep.obs), torch.tensor([0, *ep.actions])  # the action before each frame
     real, imagined = openloop(
         agent.world_model, obs[:length], prev_action[:length], agent.num_actions, context
     )

@@ -71,7 +71,9 @@ class CountingAgent:
         pass
 
 
-def _train(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, env_length: int, **cfg: Any) -> tuple[CountingAgent, dict]:
+def _train(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, env_length: int, **cfg: Any
+) -> tuple[CountingAgent, dict]:
     from embody.agents.random import RandomConfig
     from embody.training import loop
 
@@ -79,7 +81,9 @@ def _train(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, env_length: int, **c
     monkeypatch.setattr(loop, "make_agent", lambda *args: agent)
     config = TrainConfig(**{"eval_every": 0, "checkpoint_every": 10**9, "log_every": 50, "seed": 0,
                             "save_episodes": False, **cfg})  # fmt: skip
-    summary = loop.train(lambda: CounterEnv(env_length), RandomConfig(), config, tmp_path / "run", progress=False)
+    summary = loop.train(
+        lambda: CounterEnv(env_length), RandomConfig(), config, tmp_path / "run", progress=False
+    )
     return agent, summary
 
 
@@ -94,7 +98,10 @@ def test_the_ratio_gives_the_right_number_of_updates_over_a_run(tmp_path: Path, 
 
 
 def test_derived_train_every_and_updates_per_train() -> None:
-    assert (Ratio(80, 800).train_every, Ratio(80, 800).updates_per_train) == (10, 1)  # DreamerV2 16 × 50 batches
+    assert (Ratio(80, 800).train_every, Ratio(80, 800).updates_per_train) == (
+        10,
+        1,
+    )  # DreamerV2 16 × 50 batches
     assert (Ratio(160, 800).train_every, Ratio(1600, 800).updates_per_train) == (5, 2)
     r = Ratio(3.0, 10, start=61)
     # floor(0.3·(s − 61)) in total: 0, 0 (0.9), 1 (1.2), 3 (3.0), 71 (71.7); each call owes the rest

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 import torch
 
-from embody.training.checkpoint import saved_replay_capacity
 from embody.cli import UserError
+from embody.training.checkpoint import saved_replay_capacity
 from embody.training.replay import Replay
 
 SCRIPT = """

@@ -39,7 +39,9 @@ def save_checkpoint(root: Path, agent: Any, replay: Any, counters: dict[str, Any
     name = f"step{counters['env_step']:010d}-{time.time_ns()}"
     tmp = root / f"{name}.tmp"
     tmp.mkdir()
-    torch.save({"agent": agent.state_dict(), "counters": dict(counters), "rng": _rng_state()}, tmp / "state.pt")
+    torch.save(
+        {"agent": agent.state_dict(), "counters": dict(counters), "rng": _rng_state()}, tmp / "state.pt"
+    )
     replay.dumps(tmp / "replay")
     os.replace(tmp, root / name)
     pointer = root / "latest.tmp"
@@ -63,7 +65,9 @@ def latest_checkpoint(root: Path) -> Path | None:
 def load_checkpoint(root: Path, agent: Any, replay: Any) -> dict[str, Any]:
     """Restore the checkpoint ``root/latest`` points at into ``agent`` and ``replay``; return its counters."""
     path = latest_checkpoint(root)
-    state = torch.load(path / "state.pt", weights_only=False, map_location="cpu")  # resumable on another device
+    state = torch.load(
+        path / "state.pt", weights_only=False, map_location="cpu"
+    )  # resumable on another device
     agent.load_state_dict(state["agent"])
     replay.loads(path / "replay")
     _set_rng_state(state["rng"])

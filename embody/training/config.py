@@ -26,4 +26,6 @@ class TrainConfig(BaseModel):
     memmap: bool = False  # keep the replay buffer memory-mapped under the run dir instead of in RAM
     save_episodes: bool = True  # write episodes/ep{idx:06d}.npz trajectories
     keep_checkpoints: int = 1
-    torch_threads: int = 0  # intra-op CPU threads; 0 = torch's default. 1 is fastest for tiny nets on a busy CPU
+    torch_threads: int = (
+        0  # intra-op CPU threads; 0 = torch's default. 1 is fastest for tiny nets on a busy CPU
+    )

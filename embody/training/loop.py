@@ -128,7 +128,9 @@ def train(
     return summary
 
 
-def _prepare_run_dir(run_dir: Path, agent_config: Any, cfg: TrainConfig, recipe_yaml: str | None, force: bool) -> bool:
+def _prepare_run_dir(
+    run_dir: Path, agent_config: Any, cfg: TrainConfig, recipe_yaml: str | None, force: bool
+) -> bool:
     """Refuse a finished run, clear a fresh one, store the resolved recipe; True when resuming."""
     from embody.cli import UserError  # TODO: embody.errors once main has it
 
@@ -216,7 +218,12 @@ class _Run:
         c = self.counters
         c["env_step"] += 1
         self.pbar.update(1)
-        if not prefill and not self.learning and self.agent.sequence_shape and len(self.replay) >= self.replay.slice_len:
+        if (
+            not prefill
+            and not self.learning
+            and self.agent.sequence_shape
+            and len(self.replay) >= self.replay.slice_len
+        ):
             c["learn_start"] = c["env_step"]
             self.ratio.start = c["env_step"]
             for _ in range(self.cfg.pretrain_updates):
@@ -332,7 +339,9 @@ def _changed_beyond_train(path: Path, new_yaml: str) -> bool:
 def _yaml(agent_config: Any, train_config: TrainConfig) -> str:
     import yaml
 
-    return yaml.safe_dump({"agent": agent_config.model_dump(), "train": train_config.model_dump()}, sort_keys=False)
+    return yaml.safe_dump(
+        {"agent": agent_config.model_dump(), "train": train_config.model_dump()}, sort_keys=False
+    )
 
 
 def plot_learning_curve(run_dir: str | Path) -> Path | None:
@@ -355,7 +364,9 @@ def plot_learning_curve(run_dir: str | Path) -> Path | None:
     ax.plot(steps[window - 1 :], smooth, label=f"mean of last {window}")
     evals = read_rows(run_dir / "eval.csv")
     if evals:
-        ax.plot([float(r["env_step"]) for r in evals], [float(r["return"]) for r in evals], "o-", label="eval")
+        ax.plot(
+            [float(r["env_step"]) for r in evals], [float(r["return"]) for r in evals], "o-", label="eval"
+        )
     ax.set_xlabel("env step")
     ax.set_ylabel("return")
     ax.set_title(run_dir.parent.name + "/" + run_dir.name)

@@ -34,7 +34,12 @@ class Replay:
         slice_len: int = 50,
         memmap_dir: str | Path | None = None,
     ) -> None:
-        self.capacity, self.obs_key, self.num_actions, self.slice_len = capacity, obs_key, num_actions, slice_len
+        self.capacity, self.obs_key, self.num_actions, self.slice_len = (
+            capacity,
+            obs_key,
+            num_actions,
+            slice_len,
+        )
         storage = (
             LazyMemmapStorage(capacity, scratch_dir=str(memmap_dir), existsok=True)
             if memmap_dir is not None

@@ -40,7 +40,13 @@ class DreamerV2Agent:
 
     ``act`` steps the recurrent posterior once per env step; ``update`` trains on a (B, T) batch."""
 
-    def __init__(self, cfg: DreamerV2Config, observation_spec: Any, action_spec: Any, device: str | torch.device = "cpu"):
+    def __init__(
+        self,
+        cfg: DreamerV2Config,
+        observation_spec: Any,
+        action_spec: Any,
+        device: str | torch.device = "cpu",
+    ):
         self.cfg = cfg
         self.device = torch.device(device)
         self.obs_key = observation_key(observation_spec)
@@ -51,7 +57,9 @@ class DreamerV2Agent:
 
         def adam(params: Any, lr: float) -> torch.optim.Optimizer:
             # fused: one kernel for all parameters instead of a loop of small ones
-            return torch.optim.AdamW(params, lr=lr, eps=cfg.adam_eps, weight_decay=cfg.weight_decay, fused=True)
+            return torch.optim.AdamW(
+                params, lr=lr, eps=cfg.adam_eps, weight_decay=cfg.weight_decay, fused=True
+            )
 
         self.model_opt = adam(self.world_model.parameters(), cfg.model_lr)
         self.actor_opt = adam(self.behavior.actor.parameters(), cfg.actor_lr)
@@ -92,16 +100,22 @@ class DreamerV2Agent:
         return action[0].cpu()  # the env lives on the CPU whatever the learner's device
 
     # ----- learning -----
-    def _clip_step(self, loss: Tensor, module: nn.Module, opt: torch.optim.Optimizer) -> Tensor:
-        opt.zero_grad(set_to_none=True)
+    def _clip_step(self, loss: Tensor, parts: list[tuple[nn.Module, torch.optim.Optimizer]]) -> list[Tensor]:
+        """One backward pass of ``loss``, then per (module, optimiser): clip its gradient norm and step.
+        Returns the pre-clip norms (0-d tensors)."""
+        for _, opt in parts:
+            opt.zero_grad(set_to_none=True)
         loss.backward()
-        norm = nn.utils.clip_grad_norm_(module.parameters(), self.cfg.grad_clip)
-        opt.step()
-        return norm.detach()
+        norms = [
+            nn.utils.clip_grad_norm_(module.parameters(), self.cfg.grad_clip).detach() for module, _ in parts
+        ]
+        for _, opt in parts:
+            opt.step()
+        return norms
 
     def _update_world_model(self, batch: TensorDict) -> tuple[State, dict[str, Tensor]]:
         wm_loss, post, metrics = self.world_model.loss(batch)
-        metrics["model_grad_norm"] = self._clip_step(wm_loss, self.world_model, self.model_opt)
+        (metrics["model_grad_norm"],) = self._clip_step(wm_loss, [(self.world_model, self.model_opt)])
         return post, metrics
 
     def update_world_model(self, batch: TensorDict) -> dict[str, Tensor]:
@@ -120,8 +134,12 @@ class DreamerV2Agent:
         terminal = batch["is_terminal"].reshape(-1)
         actor_loss, critic_loss, bmetrics = self.behavior.loss(self.world_model, start, terminal)
         metrics.update(bmetrics)
-        metrics["actor_grad_norm"] = self._clip_step(actor_loss, self.behavior.actor, self.actor_opt)
-        metrics["critic_grad_norm"] = self._clip_step(critic_loss, self.behavior.critic, self.critic_opt)
+        # The two losses share no parameters (imagined features are detached from the critic, returns and
+        # advantages from both), so one backward pass of their sum gives each its own gradient.
+        metrics["actor_grad_norm"], metrics["critic_grad_norm"] = self._clip_step(
+            actor_loss + critic_loss,
+            [(self.behavior.actor, self.actor_opt), (self.behavior.critic, self.critic_opt)],
+        )
         self.behavior.step_slow_critic()
         return {k: v.detach() for k, v in metrics.items()}
 
@@ -148,11 +166,14 @@ class DreamerV2Agent:
 
 
 def compile_steps(world_model: WorldModel, behavior: Behavior, device: torch.device) -> None:
-    """Swap in ``torch.compile``d versions of the per-step functions: the RSSM observe step and the imagination
-    step (actor, prior and sampling). On CUDA they run as CUDA graphs (``mode="reduce-overhead"``)."""
+    """Replace the per-step functions with ``torch.compile``d versions: the RSSM observe step, the imagination
+    step (actor, prior and sampling), and the two loss tails that run the heads (world-model heads and losses;
+    imagined targets, λ-returns, critic and losses). On CUDA they run as CUDA graphs (``mode="reduce-overhead"``).
+    Each instance attribute shadows its method, so the eager code path is the same code."""
     mode = "reduce-overhead" if device.type == "cuda" else None
-    world_model.rssm.step = torch.compile(world_model.rssm.observe_step, mode=mode, dynamic=False)
-    behavior.step = torch.compile(behavior.imagine_step, mode=mode, dynamic=False)
+    for owner, name in ((world_model.rssm, "observe_step"), (world_model, "objective"),
+                        (behavior, "imagine_step"), (behavior, "objective")):  # fmt: skip
+        object.__setattr__(owner, name, torch.compile(getattr(owner, name), mode=mode, dynamic=False))
 
 
 def make_dreamerv2(

@@ -16,7 +16,6 @@ from embody.agents.dreamerv2.world_model import (
     autocast,
     mlp,
     sample_onehot,
-    sample_straight_through,
 )
 
 
@@ -45,14 +44,13 @@ class Behavior(nn.Module):
         self.slow_critic = copy.deepcopy(self.critic).requires_grad_(False)
         self.updates = 0
         self.wm: WorldModel | None = None  # set by ``imagine`` (not a submodule); read by ``imagine_step``
-        self.step = self.imagine_step  # the agent swaps in a compiled version
 
-    def imagine_step(self, h: Tensor, z: Tensor, u_action: Tensor, u_state: Tensor) -> tuple[Tensor, ...]:
-        """One imagined step from the state (h, z): the actor's action (sampled with ``u_action`` (N, 1)),
-        its log-prob and entropy (with actor gradients), and the prior's next state (sampled with ``u_state``
-        (N, S, 1), no gradients) → (next h, next z, log-prob (N,), entropy (N,))."""
+    def imagine_step(self, feat: Tensor, h: Tensor, u_action: Tensor, u_state: Tensor) -> tuple[Tensor, ...]:
+        """One imagined step from the state (h, z) with features ``feat`` = [h, z]: the actor's action (sampled
+        with ``u_action`` (N, 1)), its log-prob and entropy (with actor gradients), and the prior's next state
+        (sampled with ``u_state`` (N, S, 1), no gradients) → (next feat, next h, log-prob (N,), entropy (N,))."""
         assert self.wm is not None
-        feat = torch.cat([h, z.flatten(-2)], -1)
+        rssm = self.wm.rssm
         with autocast(self.cfg.precision, h.device):
             logits = self.actor(feat).float()
         logp = torch.log_softmax(logits, -1)
@@ -60,23 +58,26 @@ class Behavior(nn.Module):
         logp_action = (action * logp).sum(-1)
         entropy = -(logp.exp() * logp).sum(-1)
         with torch.no_grad(), autocast(self.cfg.precision, h.device):
-            h, prior = self.wm.rssm.img_step(State(h, z), action)
-            z = sample_straight_through(prior, u_state)
-        return h.float(), z, logp_action, entropy
+            z = feat[:, rssm.deter :].reshape(-1, rssm.stoch, rssm.classes)
+            h, prior = rssm.img_step(State(h, z), action)
+            z = sample_onehot(torch.softmax(prior.float(), -1), u_state)  # no gradient flows through dynamics
+            h = h.float()
+        return torch.cat([h, z.flatten(-2)], -1), h, logp_action, entropy
 
     def imagine(self, wm: WorldModel, start: State) -> tuple[Tensor, Tensor, Tensor]:
         """Roll the prior forward H steps under the actor from N start states (dynamics without gradients).
 
         Returns feats (H+1, N, F), the actions' log-probs (H, N) and entropies (H, N), both with actor gradients."""
         cfg, dev, n = self.cfg, start.h.device, start.h.shape[0]
-        object.__setattr__(self, "wm", wm)  # a plain reference: the world model's weights are not the behaviour's
+        object.__setattr__(
+            self, "wm", wm
+        )  # a plain reference: the world model's weights are not the behaviour's
         u_action = torch.rand(cfg.horizon, n, 1, device=dev)
         u_state = torch.rand(cfg.horizon, n, wm.rssm.stoch, 1, device=dev)
-        h, z, feats, logps, ents = start.h, start.z, [start.feat()], [], []
+        h, feats, logps, ents = start.h, [start.feat()], [], []
         for t in range(cfg.horizon):
-            h, z, logp, ent = self.step(h, z, u_action[t], u_state[t])
-            feats.append(torch.cat([h, z.flatten(-2)], -1))
-            logps.append(logp), ents.append(ent)
+            feat, h, logp, ent = self.imagine_step(feats[-1], h, u_action[t], u_state[t])
+            feats.append(feat), logps.append(logp), ents.append(ent)
         return torch.stack(feats), torch.stack(logps), torch.stack(ents)
 
     def targets(self, wm: WorldModel, feats: Tensor) -> tuple[Tensor, Tensor, Tensor]:
@@ -90,14 +91,23 @@ class Behavior(nn.Module):
                 reward, disc, slow = wm.reward(feats[1:]), wm.discount(feats[1:]), self.slow_critic(feats)
         return reward.squeeze(-1).float(), torch.sigmoid(disc.squeeze(-1).float()), slow.squeeze(-1).float()
 
-    def loss(self, wm: WorldModel, start: State, is_terminal: Tensor) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
-        """Actor and critic losses from N detached start states → (actor loss, critic loss, metrics).
+    def loss(
+        self, wm: WorldModel, start: State, is_terminal: Tensor
+    ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
+        """Actor and critic losses from N detached start states → (actor loss, critic loss, metrics)."""
+        feats, logp, ent = self.imagine(wm, State(start.h.detach(), start.z.detach()))
+        return self.objective(feats, logp, ent, is_terminal)
+
+    def objective(
+        self, feats: Tensor, logp: Tensor, ent: Tensor, is_terminal: Tensor
+    ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
+        """The losses of an imagined rollout (feats (H+1, N, F), log-probs and entropies (H, N)):
 
         actor: −w_t·(log π(a_t|s_t)·sg(R_t − v_slow(s_t)) + η·H[π(s_t)]), critic: w_t·½(v(s_t) − sg(R_t))²,
         both averaged over (H, N); w_t = (1 − terminal(s_0))·Π_{i≤t} γ·ĉ(s_i) is the chance s_t is reached."""
-        cfg, dev = self.cfg, start.h.device
-        feats, logp, ent = self.imagine(wm, State(start.h.detach(), start.z.detach()))
-        reward, cont, slow = self.targets(wm, feats)
+        assert self.wm is not None
+        cfg = self.cfg
+        reward, cont, slow = self.targets(self.wm, feats)
         with torch.no_grad():
             disc = cfg.discount * cont
             target = lambda_return(reward, slow[1:], disc, cfg.discount_lambda)
@@ -105,7 +115,7 @@ class Behavior(nn.Module):
             weight = alive0 * torch.cumprod(torch.cat([torch.ones_like(disc[:1]), disc[:-1]]), 0)
             advantage = target - slow[:-1]
         actor_loss = -(weight * (logp * advantage + cfg.actor_entropy * ent)).mean()
-        with autocast(cfg.precision, dev):
+        with autocast(cfg.precision, feats.device):
             value = self.critic(feats[:-1]).squeeze(-1).float()
         critic_loss = (weight * 0.5 * (value - target).pow(2)).mean()
         metrics = {"actor_loss": actor_loss, "critic_loss": critic_loss, "actor_entropy": ent.mean(),

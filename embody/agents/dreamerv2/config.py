@@ -19,11 +19,35 @@ from pydantic import BaseModel, ConfigDict, model_validator
 
 SIZES: dict[str, dict[str, int]] = {
     # tiny: for tests and the CPU quick-start; small enough for ~0.1 s updates on 2 cores.
-    "tiny": {"deter": 128, "hidden": 128, "stoch": 16, "classes": 16, "cnn_depth": 16, "mlp_units": 128, "mlp_layers": 2},
+    "tiny": {
+        "deter": 128,
+        "hidden": 128,
+        "stoch": 16,
+        "classes": 16,
+        "cnn_depth": 16,
+        "mlp_units": 128,
+        "mlp_layers": 2,
+    },
     # dmc: DreamerV2's DMC-vision sizes.
-    "dmc": {"deter": 200, "hidden": 200, "stoch": 32, "classes": 32, "cnn_depth": 48, "mlp_units": 400, "mlp_layers": 4},
+    "dmc": {
+        "deter": 200,
+        "hidden": 200,
+        "stoch": 32,
+        "classes": 32,
+        "cnn_depth": 48,
+        "mlp_units": 400,
+        "mlp_layers": 4,
+    },
     # paper: the full discrete-action (Atari) DreamerV2 sizes.
-    "paper": {"deter": 600, "hidden": 600, "stoch": 32, "classes": 32, "cnn_depth": 48, "mlp_units": 400, "mlp_layers": 4},
+    "paper": {
+        "deter": 600,
+        "hidden": 600,
+        "stoch": 32,
+        "classes": 32,
+        "cnn_depth": 48,
+        "mlp_units": 400,
+        "mlp_layers": 4,
+    },
 }
 
 

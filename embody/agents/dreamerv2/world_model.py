@@ -156,7 +156,6 @@ class RSSM(nn.Module):
         self.prior_net = nn.Sequential(nn.Linear(self.deter, hidden), nn.ELU(), nn.Linear(hidden, flat))
         self.post_in = nn.Linear(self.deter + embed, hidden)
         self.post_out = nn.Sequential(nn.ELU(), nn.Linear(hidden, flat))
-        self.step = self.observe_step  # the agent swaps in a compiled version
 
     def initial(self, batch: int, device: torch.device, dtype: torch.dtype = torch.float32) -> State:
         """The zero state DreamerV2 starts every episode from."""
@@ -174,13 +173,18 @@ class RSSM(nn.Module):
         return h, self._logits(self.prior_net(h))
 
     def observe(
-        self, embed: Tensor, action: Tensor, is_first: Tensor, state: State | None = None, noise: Tensor | None = None
+        self,
+        embed: Tensor,
+        action: Tensor,
+        is_first: Tensor,
+        state: State | None = None,
+        noise: Tensor | None = None,
     ) -> tuple[State, Tensor, Tensor]:
         """Filter a sequence: embed (B, T, E), action (B, T, A), is_first (B, T) →
         (posterior states (B, T, ·), posterior logits (B, T, S, K), prior logits (B, T, S, K)).
 
         ``noise`` (T, B, S, 1) uniform draws the posterior samples use (drawn here if not given); each step
-        runs ``self.step`` (``observe_step``, or its compiled version)."""
+        runs ``observe_step`` (which ``compile_steps`` may replace with its compiled version)."""
         B, T = embed.shape[:2]
         state = state or self.initial(B, embed.device, embed.dtype)
         if noise is None:
@@ -193,10 +197,12 @@ class RSSM(nn.Module):
         hs, zs, post_logits = [], [], []
         h, z = state.h, state.z
         for t in range(T):
-            h, z, logits = self.step(h, z, action[t], e_part[t], keep[t], noise[t])
+            h, z, logits = self.observe_step(h, z, action[t], e_part[t], keep[t], noise[t])
             hs.append(h), zs.append(z), post_logits.append(logits)
         h_all = torch.stack(hs, 1)
-        prior = self._logits(self.prior_net(h_all))  # batched over all steps: it is not needed inside the loop
+        prior = self._logits(
+            self.prior_net(h_all)
+        )  # batched over all steps: it is not needed inside the loop
         return State(h_all, torch.stack(zs, 1)), torch.stack(post_logits, 1), prior
 
     def observe_step(
@@ -266,28 +272,44 @@ class WorldModel(nn.Module):
 
         image: ½‖x − x̂‖² summed over observation dims (the Normal(·,1) NLL without its constant), mean over B·T;
         reward: ½(r − r̂)²; discount: BCE against 1 − is_terminal; kl: the balanced, free-nats KL."""
-        cfg = self.cfg
         obs = batch[self.obs_key]
-        target = self.preprocess(obs)
-        with autocast(cfg.precision, obs.device):
+        B, T = obs.shape[:2]
+        with autocast(self.cfg.precision, obs.device):
             embed = self.encode(obs)
             post, post_logits, prior_logits = self.rssm.observe(
-                embed, batch["action"].to(embed.dtype), batch["is_first"].reshape(obs.shape[:2]), noise=noise
+                embed, batch["action"].to(embed.dtype), batch["is_first"].reshape(B, T), noise=noise
             )
-            feat = post.feat()
-            recon, reward, disc_logit = self.heads(feat.reshape(-1, feat.shape[-1]))
-        B, T = obs.shape[:2]
-        reward, disc_logit = reward.reshape(B, T), disc_logit.reshape(B, T)
+        total, metrics = self.objective(
+            obs, post.feat(), post_logits, prior_logits, batch["reward"].reshape(B, T),
+            batch["is_terminal"].reshape(B, T),
+        )  # fmt: skip
+        return total, State(post.h.float(), post.z.float()), metrics
+
+    def objective(
+        self,
+        obs: Tensor,
+        feat: Tensor,
+        post_logits: Tensor,
+        prior_logits: Tensor,
+        reward: Tensor,
+        terminal: Tensor,
+    ) -> tuple[Tensor, dict[str, Tensor]]:
+        """The loss terms from the posterior features (B, T, F) and the batch's targets (B, T) → total, terms."""
+        cfg, (B, T) = self.cfg, obs.shape[:2]
+        target = self.preprocess(obs)
+        with autocast(cfg.precision, obs.device):
+            recon, reward_hat, disc_logit = self.heads(feat.reshape(B * T, -1))
         recon = recon.float().reshape(target.shape)
         image = 0.5 * (recon - target).pow(2).reshape(B, T, -1).sum(-1).mean()
-        rew = 0.5 * (reward.float() - batch["reward"].reshape(B, T).float()).pow(2).mean()
-        cont = 1.0 - batch["is_terminal"].reshape(B, T).float()
-        disc = F.binary_cross_entropy_with_logits(disc_logit.float(), cont)
+        rew = 0.5 * (reward_hat.float().reshape(B, T) - reward.float()).pow(2).mean()
+        disc = F.binary_cross_entropy_with_logits(disc_logit.float().reshape(B, T), 1.0 - terminal.float())
         kl, kl_raw = kl_balance_loss(post_logits, prior_logits, cfg.kl_balance, cfg.kl_free)
-        total = cfg.image_scale * image + cfg.reward_scale * rew + cfg.discount_scale * disc + cfg.kl_scale * kl
+        total = (
+            cfg.image_scale * image + cfg.reward_scale * rew + cfg.discount_scale * disc + cfg.kl_scale * kl
+        )
         metrics = {"model_loss": total, "rec_loss": image, "reward_loss": rew, "discount_loss": disc,
                    "kl_loss": kl, "kl": kl_raw}  # fmt: skip
-        return total, State(post.h.float(), post.z.float()), metrics
+        return total, metrics
 
 
 def autocast(precision: str, device: torch.device) -> torch.autocast:

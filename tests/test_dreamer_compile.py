@@ -1,0 +1,78 @@
+"""Compiled DreamerV2 steps compute the same function as the eager ones; fused heads equal separate heads."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+from dreamer_fixtures import agent, synthetic_replay
+
+from embody.agents.dreamerv2.heads import stacked_mlp
+from embody.agents.dreamerv2.world_model import mlp
+
+
+def _losses(pixels: bool, steps: int = 2, **over: object) -> list[dict[str, float]]:
+    ag = agent(pixels, seed=0, **over)
+    batch = synthetic_replay(pixels, seed=1).sample(4)
+    out = []
+    for _ in range(steps):
+        torch.manual_seed(5)  # the same noise for both variants
+        out.append({k: float(v) for k, v in ag.update(batch).items()})
+    return out
+
+
+@pytest.mark.parametrize("pixels", [False, True])
+def test_compiled_and_eager_updates_give_the_same_losses(pixels: bool) -> None:
+    eager = _losses(pixels, compile=False)
+    compiled = _losses(pixels, compile=True)
+    for e, c in zip(eager, compiled, strict=True):  # the second update runs on weights the first one changed
+        for key in (
+            "model_loss",
+            "rec_loss",
+            "reward_loss",
+            "discount_loss",
+            "kl",
+            "actor_loss",
+            "critic_loss",
+        ):
+            assert c[key] == pytest.approx(e[key], rel=1e-4, abs=1e-6), key
+    assert eager[0]["model_loss"] != eager[1]["model_loss"]  # the weights did change between the two
+
+
+def test_fused_heads_equal_the_heads_one_by_one() -> None:
+    torch.manual_seed(0)
+    heads = [mlp(10, 1, 8, 3), mlp(10, 1, 8, 3), mlp(10, 5, 8, 3)]
+    x = torch.randn(7, 4, 10)
+    for got, head in zip(stacked_mlp(x, heads), heads, strict=True):
+        torch.testing.assert_close(got, head(x), rtol=1e-5, atol=1e-6)
+    loss = sum(o.sum() for o in stacked_mlp(x, heads[:2]))  # the gradient reaches each head's own weights
+    loss.backward()
+    ref = [p.grad.clone() for p in heads[0].parameters()]
+    heads[0].zero_grad()
+    heads[0](x).sum().backward()
+    for a, b in zip(ref, heads[0].parameters(), strict=True):
+        torch.testing.assert_close(a, b.grad, rtol=1e-5, atol=1e-6)
+
+
+def test_fused_and_unfused_updates_give_the_same_losses() -> None:
+    fused, unfused = _losses(False, fused_heads=True), _losses(False, fused_heads=False)
+    for f, u in zip(fused, unfused, strict=True):
+        for key in ("model_loss", "actor_loss", "critic_loss", "imag_return"):
+            assert f[key] == pytest.approx(u[key], rel=1e-4, abs=1e-6), key
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device")
+def test_compiled_update_on_cuda_matches_eager() -> None:
+    from dreamer_fixtures import config, specs
+
+    from embody.agents.dreamerv2 import DreamerV2Agent
+
+    out = []
+    for compile_ in (False, True):
+        torch.manual_seed(0)
+        obs, act = specs(True)
+        ag = DreamerV2Agent(config(compile=compile_), obs, act, "cuda")
+        batch = synthetic_replay(True, seed=1).sample(4)
+        torch.manual_seed(5)
+        out.append([{k: float(v) for k, v in ag.update(batch).items()} for _ in range(3)][-1])
+    for key in ("model_loss", "actor_loss", "critic_loss"):
+        assert out[1][key] == pytest.approx(out[0][key], rel=1e-3, abs=1e-5), key
