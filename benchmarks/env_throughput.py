@@ -16,8 +16,8 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from embody.compose import CAMERA, RIG  # noqa: E402
-from embody.env import make_env  # noqa: E402
+from embody.envs.torchrl import make_env  # noqa: E402
+from embody.sim.compose import CAMERA, RIG  # noqa: E402
 
 
 def bare_loop(env, actions: np.ndarray) -> float:
@@ -27,7 +27,7 @@ def bare_loop(env, actions: np.ndarray) -> float:
     mujoco.mj_resetDataKeyframe(m, d, 0)
     renderer = mujoco.Renderer(m, *sim.observation_shape()[1:])
     ctrl = sim.composed.actions.ctrl
-    rig, height = m.body_mocapid[m.body(RIG).id], sim.composed.camera_height
+    rig, height = m.body_mocapid[m.body(RIG).id], sim.parts.standing_height
     start = time.perf_counter()
     for a in actions:
         d.ctrl[:] = ctrl[a]

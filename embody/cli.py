@@ -6,11 +6,9 @@ import argparse
 import importlib
 import sys
 
+from embody.errors import UserError
+
 COMMANDS = ["run", "eval", "analyze", "sweep", "rollout", "compose", "actions", "validate", "schema", "plugins"]
-
-
-class UserError(Exception):
-    """A mistake in the user's input: printed as one line, exit code 2, no traceback."""
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -26,5 +24,6 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(modules[args.command].run(args) or 0)
     except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        for line in str(exc).splitlines() or [""]:
+            print(line if line.startswith("error: ") else f"error: {line}", file=sys.stderr)
         return 2

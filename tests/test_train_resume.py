@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import torch
 
-from embody.cli import UserError
+from embody.errors import UserError
 from embody.training.checkpoint import saved_replay_capacity
 from embody.training.replay import Replay
 

@@ -6,7 +6,11 @@ This is the only analysis module that reads files; the others take the arrays it
 from __future__ import annotations
 
 import csv
+import io
 import re
+import sys
+import zipfile
+import zlib
 from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property
@@ -16,36 +20,21 @@ from typing import Any
 import numpy as np
 import yaml
 
+from embody.errors import RunError
+from embody.rundir import RunDir
+
+PAPER_PRESET = re.compile(r"(passive|torque)_(walk|run)(_state)?")
 RECIPE_FILE = "recipe.resolved.yaml"
 METRICS_FILE = "metrics.csv"
 
 
-class RunError(ValueError):
-    """A path that is not a readable run directory; the message is one line."""
+def paper_model(recipe: dict[str, Any]) -> str | None:
+    """'passive' or 'torque' for a run of one of the paper's four presets (or its state variant), else None.
 
-
-def _walk(node: Any) -> Iterable[Any]:
-    """Every dict and list nested in a parsed YAML document, depth first."""
-    yield node
-    children = node.values() if isinstance(node, dict) else node if isinstance(node, list) else []
-    for child in children:
-        yield from _walk(child)
-
-
-def body_kind(recipe: dict[str, Any]) -> str:
-    """'torque' if any actuator in the recipe has `type: servo`, else 'passive'.
-
-    Falls back to a 'passive'/'torque' word in the recipe name when the recipe lists no actuators.
+    Runs are grouped by recipe name; only the paper's own presets are compared with the paper's numbers.
     """
-    actuators = [n["actuators"] for n in _walk(recipe) if isinstance(n, dict) and "actuators" in n]
-    types = [n.get("type") for a in actuators for n in _walk(a) if isinstance(n, dict)]
-    if types:
-        return "torque" if "servo" in types else "passive"
-    words = re.split(r"[^a-z]+", str(recipe.get("name", "")).lower())
-    for kind in ("passive", "torque"):
-        if kind in words:
-            return kind
-    raise RunError(f"recipe '{recipe.get('name')}' has no actuators and no passive/torque word in its name")
+    match = PAPER_PRESET.fullmatch(str(recipe.get("name", "")))
+    return match.group(1) if match else None
 
 
 def target_speed(recipe: dict[str, Any]) -> float:
@@ -57,18 +46,77 @@ def target_speed(recipe: dict[str, Any]) -> float:
 
 
 def read_metrics(path: Path) -> dict[str, np.ndarray]:
-    """metrics.csv as one float array per column (empty cells are NaN)."""
-    with path.open(newline="", encoding="utf-8") as fh:
-        rows = list(csv.DictReader(fh))
-    if not rows:
+    """metrics.csv as one float array per column (empty cells are NaN).
+
+    A last row cut mid-line (a run killed while writing it) is left out with a one-line warning; any other
+    malformed row is a RunError naming the file and the line."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RunError(f"{path}: unreadable ({type(exc).__name__})") from None
+    lines = text.splitlines(keepends=True)
+    if lines and not lines[-1].endswith("\n") and len(lines) > 1:
+        print(f"warning: {path}: line {len(lines)} is cut off mid-line (interrupted write?); left out", file=sys.stderr)
+        lines = lines[:-1]
+    rows = list(csv.reader(io.StringIO("".join(lines))))
+    if len(rows) < 2:
         return {}
-    return {key: np.array([float(r[key]) if r[key] not in ("", None) else np.nan for r in rows]) for key in rows[0]}
+    header, body = rows[0], rows[1:]
+    values = np.full((len(body), len(header)), np.nan)
+    for n, row in enumerate(body):
+        if len(row) != len(header):
+            raise RunError(f"{path}: line {n + 2} has {len(row)} fields, the header {len(header)}")
+        for k, cell in enumerate(row):
+            if cell != "":
+                try:
+                    values[n, k] = float(cell)
+                except ValueError:
+                    raise RunError(f"{path}: line {n + 2}, column {header[k]}: not a number ({cell!r})") from None
+    return {key: values[:, k] for k, key in enumerate(header)}
+
+
+# Trailing shapes of the per-step arrays of an episode file (None: any size); all share the first axis, T.
+EPISODE_ARRAYS: dict[str, tuple[int | None, ...]] = {
+    "joint_angles": (None,),
+    "foot_joint": (2,),
+    "foot_angle": (2,),
+    "pelvis": (3,),
+    "work_abs": (None,),
+    "work_pos": (None,),
+    "contacts": (2,),
+    "reward": (),
+    "action": (),
+}
+
+
+def _check_episode(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """RunError naming the file and the array when an episode's arrays have the wrong shapes."""
+    steps = None
+    for key, array in arrays.items():
+        trailing = EPISODE_ARRAYS.get(key, () if key.startswith("reward_terms/") else None)
+        if trailing is None:
+            continue
+        expected = "(T" + "".join(f", {d if d is not None else 'n'}" for d in trailing) + ")"
+        sizes = array.shape[1:]
+        if len(sizes) != len(trailing) or any(d not in (None, n) for d, n in zip(trailing, sizes, strict=True)):
+            raise RunError(f"{path}: '{key}' has shape {array.shape}, expected {expected}")
+        if steps is not None and array.shape[0] != steps[1]:
+            raise RunError(f"{path}: '{key}' has {array.shape[0]} steps, '{steps[0]}' has {steps[1]}")
+        steps = steps or (key, array.shape[0])
+    if "dt" in arrays and (arrays["dt"].size != 1 or not float(arrays["dt"]) > 0):
+        raise RunError(f"{path}: 'dt' must be one positive number, got shape {arrays['dt'].shape}")
 
 
 def load_npz(path: Path) -> dict[str, np.ndarray]:
-    """An episode file as a plain dict of arrays (loaded eagerly, so the file is closed)."""
-    with np.load(path) as data:
-        return {key: data[key] for key in data.files}
+    """An npz file as a plain dict of arrays (loaded eagerly, so the file is closed); an episode's shapes are
+    checked. A damaged file, or arrays of the wrong shape, are a RunError naming the file."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {key: data[key] for key in data.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, KeyError) as exc:
+        raise RunError(f"{path}: unreadable npz ({type(exc).__name__}: {str(exc).splitlines()[0][:120]})") from None
+    _check_episode(path, arrays)
+    return arrays
 
 
 def read_losses(tb_dir: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -101,9 +149,25 @@ class Run:
         return str(self.recipe.get("name") or self.path.parent.name)
 
     @cached_property
-    def body(self) -> str:
-        """'passive' or 'torque'."""
-        return body_kind(self.recipe)
+    def body(self) -> str | None:
+        """The paper model this run reproduces ('passive' or 'torque'), None for any other recipe."""
+        return paper_model(self.recipe)
+
+    @property
+    def label(self) -> str:
+        """What the report's model column shows: the paper model, or a dash for any other recipe."""
+        return self.body or "—"
+
+    @cached_property
+    def angle_names(self) -> tuple[str, ...]:
+        """The names of the body's gait angles (its declared contract), read by building the body alone."""
+        import mujoco
+
+        from embody.recipe import load
+        from embody.registry import registry
+
+        config = load(self.path / RECIPE_FILE).body
+        return tuple(registry().get("body", config.type).factory(config).build(mujoco.MjSpec()).angles)
 
     @cached_property
     def speed(self) -> float:
@@ -126,7 +190,7 @@ class Run:
 
     def episode_files(self) -> list[Path]:
         """Saved training episodes in order."""
-        return sorted((self.path / "episodes").glob("ep*.npz"))
+        return RunDir(self.path).episode_files()
 
     def episode_env_step(self, path: Path, episode: dict[str, np.ndarray]) -> float:
         """Env step of a saved episode: its own `env_step`, else metrics.csv's row of that episode index."""
@@ -136,15 +200,9 @@ class Run:
         rows = np.flatnonzero(self.metrics.get("episode", np.array([])) == index)
         return float(self.metrics["env_step"][rows[0]]) if rows.size else float(index)
 
-    def eval_slopes(self) -> dict[int, list[Path]]:
-        """eval/slope{±d}/ep*.npz files by slope angle in degrees."""
-        slopes = {}
-        for folder in sorted((self.path / "eval").glob("slope*")):
-            match = re.fullmatch(r"slope([+-]?\d+)", folder.name)
-            files = sorted(folder.glob("ep*.npz"))
-            if match and folder.is_dir() and files:
-                slopes[int(match.group(1))] = files
-        return slopes
+    def eval_slopes(self) -> dict[float, list[Path]]:
+        """eval/slope{±g}/ep*.npz files by slope angle in degrees, fractional slopes (slope-2.5) included."""
+        return RunDir(self.path).eval_slopes()
 
 
 def load_run(path: Path) -> Run:
@@ -179,5 +237,5 @@ def find_runs(paths: Iterable[Path]) -> list[Run]:
         runs.extend(load_run(p) for p in inner)
     unique = list({run.path.resolve(): run for run in runs}.values())  # a run named twice counts once
     for run in unique:
-        _ = run.body, run.speed  # fail early, with the run's name, on a recipe we cannot classify
+        _ = run.speed  # fail early, with the run's name, on a recipe we cannot classify
     return unique

@@ -8,11 +8,9 @@ saves a checkpoint first. Full scale on a GPU is `--device cuda --size paper`.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-import torch
-
-from embody.commands.common import add_recipe_arguments
+from embody.commands.common import add_recipe_arguments, compose
+from embody.errors import UserError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,7 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def resolve_device(name: str) -> str:
     """``auto`` → cuda if available, else cpu; ``cuda`` without a GPU is a user error."""
-    from embody.cli import UserError
+    import torch
 
     if name == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
@@ -42,7 +40,8 @@ def resolve_device(name: str) -> str:
 def run(args: argparse.Namespace) -> int:
     """Load the recipe, apply the flags, and train (or resume) its run directory."""
     from embody import recipe as recipes
-    from embody.env import make_env
+    from embody import rundir, runlock
+    from embody.envs.torchrl import make_env
     from embody.training.loop import train
 
     overrides = list(args.overrides)
@@ -53,15 +52,18 @@ def run(args: argparse.Namespace) -> int:
     if args.seed is not None:
         overrides.append(f"train.seed={args.seed}")
     recipe = recipes.load(args.recipe, overrides)
+    compose(recipe, args.recipe)  # every recipe error surfaces before the run directory is touched
     device = resolve_device(args.device)
-    run_dir = Path(args.out) / recipe.name / f"seed{recipe.train.seed}"
+    run = rundir.make(args.out, recipe.name, recipe.train.seed)
+    run_dir = run.path
 
     def env_factory():  # the physics runs on the CPU whatever the learner's device
         return make_env(recipe, device="cpu")
 
     try:
-        summary = train(env_factory, recipe.agent, recipe.train, run_dir, device=device,
-                        recipe_yaml=recipes.dump(recipe), force=args.force, progress=not args.no_progress)  # fmt: skip
+        with runlock.hold(run.lock):  # one process per run dir: a second one exits 2 naming it
+            summary = train(env_factory, recipe.agent, recipe.train, run_dir, device=device,
+                            recipe_yaml=recipes.dump(recipe), force=args.force, progress=not args.no_progress)  # fmt: skip
     except KeyboardInterrupt:
         print(f"\ninterrupted: checkpoint saved in {run_dir}; run the same command to resume")
         return 130

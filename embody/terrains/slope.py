@@ -11,7 +11,7 @@ from typing import Literal
 import mujoco
 from pydantic import Field
 
-from embody.components import ComponentConfig
+from embody.components import ComponentConfig, Terrain
 
 
 class SlopeConfig(ComponentConfig):
@@ -19,10 +19,10 @@ class SlopeConfig(ComponentConfig):
 
     type: Literal["slope"] = "slope"
     angle: float = Field(0.0, ge=-30, le=30, description="[deg], negative descends")
-    friction: float = Field(1.0, gt=0)
+    friction: float = Field(1.0, gt=0, le=10)
 
 
-class Slope:
+class Slope(Terrain):
     """Adds the tilted ground plane, and knows its height under any x."""
 
     def __init__(self, config: SlopeConfig) -> None:

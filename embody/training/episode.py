@@ -54,6 +54,10 @@ class Episode:
         """Undiscounted sum of rewards."""
         return float(sum(self.rewards))
 
+    def observations(self) -> tuple[Tensor, Tensor]:
+        """The T+1 observations stacked, and the action index taken before each (0 before the first)."""
+        return torch.stack(self.obs), torch.tensor([0, *self.actions])
+
     def term_sums(self) -> dict[str, float]:
         """Per reward term, its sum over the episode."""
         return {name: float(np.sum(values)) for name, values in self.terms.items()}
@@ -65,8 +69,8 @@ class Episode:
             out["energy_kj"] = float(np.sum(self.diags["work_abs"])) / 1000.0
         if "work_pos" in self.diags:
             out["positive_work_kj"] = float(np.sum(self.diags["work_pos"])) / 1000.0
-        if "pelvis" in self.diags and self.diags["pelvis"]:
-            out["distance"] = float(self.diags["pelvis"][-1][0] - self.diags["pelvis"][0][0])
+        if "root" in self.diags and self.diags["root"]:
+            out["distance"] = float(self.diags["root"][-1][0] - self.diags["root"][0][0])
         return out
 
     def arrays(self, dt: float) -> dict[str, np.ndarray]:

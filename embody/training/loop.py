@@ -2,14 +2,14 @@
 
 Each env step's replay row is written as it happens, so updates sample the episode being collected like the
 finished ones. Evaluations, checkpoints and ``metrics.csv`` rows happen at episode boundaries, so a checkpoint
-always matches a whole number of metrics rows; resuming truncates rows written after the last checkpoint (and
-the replay rows of a half-run episode are not in the checkpoint, so they are simply gone). Ctrl-C logs the
-partial episode as a truncated one and takes the same finish path as a finished run, without ``DONE``. The
-loop is written against the EmbodyEnv keys (``reward_terms``, ``diagnostics``) but treats them as optional, so
-any TorchRL env with a one-hot action (e.g. ``GymEnv('CartPole-v1')``) trains too.
+always matches a whole number of metrics rows; resuming truncates rows written after the last checkpoint, and
+the replay rows of an episode cut short by a crash are not in the checkpoint, so they are simply gone. Ctrl-C
+logs the partial episode as a truncated one and takes the same finish path as a finished run, without
+``DONE``. The loop is written against the EmbodyEnv keys (``reward_terms``, ``diagnostics``) but treats them
+as optional, so any TorchRL env with a one-hot action (e.g. ``GymEnv('CartPole-v1')``) trains too.
 
 An agent declares ``sequence_shape``: the (batch size, sequence length) of its update batches, or None if it
-does not learn.
+does not learn (``embody.agents.base.Agent``).
 """
 
 from __future__ import annotations
@@ -29,6 +29,9 @@ from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
 from embody.agents.random import RandomAgent
+from embody.envs.keys import observation_key
+from embody.errors import UserError
+from embody.rundir import RunDir
 from embody.training.checkpoint import (
     load_checkpoint,
     read_rows,
@@ -60,39 +63,6 @@ def replay_capacity(cfg: TrainConfig, saved: int | None) -> int:
     return saved if saved is not None else min(cfg.replay_capacity, cfg.steps + cfg.steps // 4 + 1000)
 
 
-class _CsvLog:
-    """Append-only CSV with a header fixed by the first row (or the existing file)."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-        self.columns: list[str] | None = None
-        if path.exists():
-            with path.open() as f:
-                header = f.readline().strip()
-            self.columns = header.split(",") if header else None
-
-    def append(self, row: dict[str, Any]) -> None:
-        new = not self.path.exists() or self.columns is None
-        if self.columns is None:
-            self.columns = list(row)
-        with self.path.open("a", newline="") as f:
-            writer = csv.DictWriter(f, self.columns, extrasaction="ignore", restval="")
-            if new:
-                writer.writeheader()
-            writer.writerow(row)
-
-
-def _fresh_run_dir(run_dir: Path) -> None:
-    """Remove the outputs of a run that never reached a checkpoint (or is being forced over)."""
-    for name in ("metrics.csv", "eval.csv", "tb", "episodes", "checkpoints", "replay_memmap", "DONE",
-                 "learning_curve.png"):  # fmt: skip
-        p = run_dir / name
-        if p.is_dir():
-            shutil.rmtree(p)
-        elif p.exists():
-            p.unlink()
-
-
 def train(
     env_factory: Callable[[], Any],
     agent_config: Any,
@@ -109,43 +79,44 @@ def train(
     ``env_factory()`` builds a TorchRL env (called once for training and once, lazily, for evaluation).
     Raises ``UserError`` if the run is finished and ``force`` is false. KeyboardInterrupt saves a checkpoint
     and is re-raised."""
-    cfg, run_dir = train_config, Path(run_dir)
-    resuming = _prepare_run_dir(run_dir, agent_config, cfg, recipe_yaml, force)
+    cfg, run = train_config, RunDir(Path(run_dir))
+    resuming = _prepare_run_dir(run, agent_config, cfg, recipe_yaml, force)
     _seed(cfg)
     env = env_factory()
     env.set_seed(cfg.seed)
     agent = make_agent(agent_config, env.observation_spec, env.action_spec, device)
-    run = _Run(env_factory, env, agent, cfg, run_dir, device, resuming, progress)
+    loop = _Run(env_factory, env, agent, cfg, run, resuming, progress)
+    if not resuming:
+        write_meta(run.meta, device=device)
     interrupted = False
     try:
-        while run.counters["env_step"] < cfg.steps:
-            run.collect_episode()
+        while loop.counters["env_step"] < cfg.steps:
+            loop.collect_episode()
     except KeyboardInterrupt:
         interrupted = True
-    summary = run.finish(complete=not interrupted)
+    summary = loop.finish(complete=not interrupted)
     if interrupted:
         raise KeyboardInterrupt
     return summary
 
 
 def _prepare_run_dir(
-    run_dir: Path, agent_config: Any, cfg: TrainConfig, recipe_yaml: str | None, force: bool
+    run: RunDir, agent_config: Any, cfg: TrainConfig, yaml_text: str | None, force: bool
 ) -> bool:
     """Refuse a finished run, clear a fresh one, store the resolved recipe; True when resuming."""
-    from embody.cli import UserError  # TODO: embody.errors once main has it
-
-    if (run_dir / "DONE").exists() and not force:
-        raise UserError(f"{run_dir} is a finished run; pass --force to overwrite it")
-    run_dir.mkdir(parents=True, exist_ok=True)
-    resuming = not force and (run_dir / "checkpoints" / "latest").exists()
+    if run.is_finished() and not force:
+        raise UserError(f"{run.path} is a finished run; pass --force to overwrite it")
+    run.path.mkdir(parents=True, exist_ok=True)
+    resuming = not force and (run.checkpoints / "latest").exists()
     if not resuming:
-        _fresh_run_dir(run_dir)
-    (run_dir / "episodes").mkdir(exist_ok=True)
-    resolved = recipe_yaml if recipe_yaml is not None else _yaml(agent_config, cfg)
-    if resuming and _changed_beyond_train(run_dir / "recipe.resolved.yaml", resolved):
-        raise UserError(f"{run_dir}: the recipe changed (beyond its train section) since the run started; "
+        for p in run.training_outputs():
+            shutil.rmtree(p) if p.is_dir() else p.unlink(missing_ok=True)
+    run.episodes.mkdir(exist_ok=True)
+    resolved = yaml_text if yaml_text is not None else _yaml(agent_config, cfg)
+    if resuming and _changed_beyond_train(run.recipe, resolved):
+        raise UserError(f"{run.path}: the recipe changed (beyond its train section) since the run started; "
                         "pass --force to start over")  # fmt: skip
-    (run_dir / "recipe.resolved.yaml").write_text(resolved)
+    run.recipe.write_text(resolved)
     return resuming
 
 
@@ -157,51 +128,43 @@ def _seed(cfg: TrainConfig) -> None:
     torch.manual_seed(cfg.seed)
 
 
-def _obs_key(env: Any) -> str:
-    return "pixels" if "pixels" in env.observation_spec.keys() else "observation"
-
-
 class _Run:
     """One run's state: env, agent, replay, counters, schedules and logs; the loop's steps are its methods."""
 
-    def __init__(self, env_factory: Callable[[], Any], env: Any, agent: Any, cfg: TrainConfig, run_dir: Path,
-                 device: str, resuming: bool, progress: bool) -> None:  # fmt: skip
-        self.env_factory, self.env, self.agent, self.cfg, self.run_dir = env_factory, env, agent, cfg, run_dir
-        self.obs_key = _obs_key(env)
+    def __init__(self, env_factory: Callable[[], Any], env: Any, agent: Any, cfg: TrainConfig, run: RunDir,
+                 resuming: bool, progress: bool) -> None:  # fmt: skip
+        self.env_factory, self.env, self.agent, self.cfg, self.run = env_factory, env, agent, cfg, run
+        self.obs_key = observation_key(env.observation_spec)
         self.prefill_agent = RandomAgent(env.action_spec)
         self.eval_env: Any = None
         self.current: Episode | None = None  # the episode being collected
-        batch, length = agent.sequence_shape or (1, 1)
-        ckpt_root = run_dir / "checkpoints"
-        capacity = replay_capacity(cfg, saved_replay_capacity(ckpt_root) if resuming else None)
+        self.batch_size, length = agent.sequence_shape or (1, 1)
+        capacity = replay_capacity(cfg, saved_replay_capacity(run.checkpoints) if resuming else None)
         self.replay = Replay(capacity, self.obs_key, int(env.action_spec.shape[-1]), length,
-                             memmap_dir=run_dir / "replay_memmap" if cfg.memmap else None)  # fmt: skip
-        self.batch_size = batch
+                             memmap_dir=run.path / "replay_memmap" if cfg.memmap else None)  # fmt: skip
         self.counters: dict[str, Any] = {"env_step": 0, "episode": 0, "updates": 0, "learn_start": None}
         if resuming:
-            self.counters.update(load_checkpoint(ckpt_root, agent, self.replay))
-            read_rows(run_dir / "metrics.csv", keep=lambda r: int(r["episode"]) < self.counters["episode"])
-            read_rows(run_dir / "eval.csv", keep=lambda r: int(r["env_step"]) <= self.counters["env_step"])
+            self.counters.update(load_checkpoint(run.checkpoints, agent, self.replay))
+            read_rows(run.metrics, keep=lambda r: int(r["episode"]) < self.counters["episode"])
+            read_rows(run.eval_log, keep=lambda r: int(r["env_step"]) <= self.counters["env_step"])
             env.set_seed(cfg.seed + self.counters["episode"])  # env RNGs cannot be checkpointed in general
-        else:
-            write_meta(run_dir / "meta.json", device=device)
         step, start = self.counters["env_step"], self.counters["learn_start"]
-        self.ratio = Ratio(cfg.train_ratio, batch * length, start=start or 0)
+        self.ratio = Ratio(cfg.train_ratio, self.batch_size * length, start=start or 0)
         self.ratio.owed(step if start is not None else 0)  # a resumed run owes nothing for the steps it did
         self.eval_every, self.ckpt_every = Every(cfg.eval_every, step), Every(cfg.checkpoint_every, step)
         self.log_every = Every(cfg.log_every, step)
-        self.logs = _Logs(run_dir, step if resuming else None, float(getattr(env, "control_dt", 1.0)), cfg)
+        self.logs = _Logs(run, step if resuming else None, float(getattr(env, "control_dt", 1.0)), cfg)
         self.pbar = tqdm(total=cfg.steps, initial=step, unit="step", disable=not progress,
-                         dynamic_ncols=True, desc=run_dir.name)  # fmt: skip
+                         dynamic_ncols=True, desc=run.path.name)  # fmt: skip
         self.start_time, self.start_step = time.time(), step
 
     @property
     def learning(self) -> bool:
-        """Whether learning has started (after the prefill and once a whole slice is stored)."""
+        """Whether learning has started (after the prefill, once a whole slice is stored)."""
         return self.counters["learn_start"] is not None
 
     def collect_episode(self) -> None:
-        """One episode, each step's row into the replay as it happens; updates as the ratio owes them."""
+        """One episode, each step's row into the replay as it happens; then evaluate and checkpoint if due."""
         prefill = self.counters["episode"] < self.cfg.prefill_episodes
         self.current = Episode()
         for row in play(self.env, self.prefill_agent if prefill else self.agent, self.obs_key, self.current):
@@ -215,17 +178,16 @@ class _Run:
             self._checkpoint()
 
     def _env_step(self, prefill: bool) -> None:
+        """Count one env step; start learning when due, make the updates the ratio owes, log if due."""
         c = self.counters
         c["env_step"] += 1
         self.pbar.update(1)
         if (
-            not prefill
-            and not self.learning
+            not (prefill or self.learning)
             and self.agent.sequence_shape
             and len(self.replay) >= self.replay.slice_len
         ):
-            c["learn_start"] = c["env_step"]
-            self.ratio.start = c["env_step"]
+            c["learn_start"] = self.ratio.start = c["env_step"]
             for _ in range(self.cfg.pretrain_updates):
                 self._update()
         if self.learning:
@@ -255,8 +217,9 @@ class _Run:
         self.logs.evaluation(eps, self.counters["env_step"], self.counters["episode"])
 
     def _checkpoint(self) -> None:
-        save_checkpoint(self.run_dir / "checkpoints", self.agent, self.replay, self.counters,
-                        keep=self.cfg.keep_checkpoints)  # fmt: skip
+        save_checkpoint(
+            self.run.checkpoints, self.agent, self.replay, self.counters, keep=self.cfg.keep_checkpoints
+        )
         self.logs.writer.flush()
 
     def finish(self, complete: bool) -> dict[str, Any]:
@@ -266,27 +229,27 @@ class _Run:
         self._checkpoint()
         self.pbar.close()
         self.logs.close()
-        plot_learning_curve(self.run_dir)
+        plot_learning_curve(self.run.path)
         elapsed = time.time() - self.start_time
-        summary = {**self.counters, "seconds": elapsed,
-                   "steps_per_second": (self.counters["env_step"] - self.start_step) / max(elapsed, 1e-9)}  # fmt: skip
+        steps = self.counters["env_step"] - self.start_step
+        summary = {**self.counters, "seconds": elapsed, "steps_per_second": steps / max(elapsed, 1e-9)}
         if complete:
-            (self.run_dir / "DONE").write_text(json.dumps(summary, indent=2))
+            self.run.done.write_text(json.dumps(summary, indent=2))
         return summary
 
 
 class _Logs:
     """metrics.csv, eval.csv, TensorBoard, and the update metrics summed on the device between log points."""
 
-    def __init__(self, run_dir: Path, purge_step: int | None, dt: float, cfg: TrainConfig) -> None:
-        self.run_dir, self.dt, self.save_episodes = run_dir, dt, cfg.save_episodes
-        self.metrics, self.evals = _CsvLog(run_dir / "metrics.csv"), _CsvLog(run_dir / "eval.csv")
-        self.writer = SummaryWriter(str(run_dir / "tb"), purge_step=purge_step)
+    def __init__(self, run: RunDir, purge_step: int | None, dt: float, cfg: TrainConfig) -> None:
+        self.run, self.dt, self.save_episodes = run, dt, cfg.save_episodes
+        self.metrics, self.evals = _CsvLog(run.metrics), _CsvLog(run.eval_log)
+        self.writer = SummaryWriter(str(run.tb), purge_step=purge_step)
         self.sums: dict[str, torch.Tensor] = {}
         self.n = 0
 
     def add_update(self, metrics: dict[str, Any]) -> None:
-        """Add one update's metrics (0-d tensors, on any device) without a host sync."""
+        """Add one update's metrics (numbers or 0-d tensors, on any device) without a host sync."""
         for k, v in metrics.items():
             self.sums[k] = self.sums[k] + v if k in self.sums else torch.as_tensor(v).detach().clone()
         self.n += 1
@@ -295,7 +258,7 @@ class _Logs:
         """Write the mean of each update metric since the last call (one host transfer for all of them)."""
         if self.n:
             names = list(self.sums)
-            values = torch.stack([self.sums[k].float() for k in names]).cpu().tolist()
+            values = torch.stack([self.sums[k].float().cpu() for k in names]).tolist()
             for k, v in zip(names, values, strict=True):
                 self.writer.add_scalar(f"train/{k}", v / self.n, step)
         self.sums, self.n = {}, 0
@@ -311,7 +274,7 @@ class _Logs:
             if k not in ("env_step", "episode") and v != "":
                 self.writer.add_scalar(f"episode/{k}", float(v), step)
         if self.save_episodes:
-            np.savez(self.run_dir / "episodes" / f"ep{idx:06d}.npz", **ep.arrays(self.dt))
+            np.savez(self.run.episode(idx), **ep.arrays(self.dt))
 
     def evaluation(self, eps: list[Episode], step: int, idx: int) -> None:
         """One eval.csv row: the mean return and length of greedy episodes."""
@@ -323,6 +286,29 @@ class _Logs:
     def close(self) -> None:
         """Flush and close TensorBoard."""
         self.writer.close()
+
+
+class _CsvLog:
+    """Append-only CSV with a header fixed by the first row (or the existing file)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.columns: list[str] | None = None
+        if path.exists():
+            with path.open() as f:
+                header = f.readline().strip()
+            self.columns = header.split(",") if header else None
+
+    def append(self, row: dict[str, Any]) -> None:
+        """Append one row (writing the header first if the file is new)."""
+        new = not self.path.exists() or self.columns is None
+        if self.columns is None:
+            self.columns = list(row)
+        with self.path.open("a", newline="") as f:
+            writer = csv.DictWriter(f, self.columns, extrasaction="ignore", restval="")
+            if new:
+                writer.writeheader()
+            writer.writerow(row)
 
 
 def _changed_beyond_train(path: Path, new_yaml: str) -> bool:
@@ -351,8 +337,8 @@ def plot_learning_curve(run_dir: str | Path) -> Path | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    run_dir = Path(run_dir)
-    rows = read_rows(run_dir / "metrics.csv")
+    run = RunDir(Path(run_dir))
+    rows = read_rows(run.metrics)
     if not rows:
         return None
     steps = np.array([float(r["env_step"]) for r in rows])
@@ -362,17 +348,17 @@ def plot_learning_curve(run_dir: str | Path) -> Path | None:
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(steps, rets, ".", alpha=0.35, label="episode return")
     ax.plot(steps[window - 1 :], smooth, label=f"mean of last {window}")
-    evals = read_rows(run_dir / "eval.csv")
+    evals = read_rows(run.eval_log)
     if evals:
         ax.plot(
             [float(r["env_step"]) for r in evals], [float(r["return"]) for r in evals], "o-", label="eval"
         )
     ax.set_xlabel("env step")
     ax.set_ylabel("return")
-    ax.set_title(run_dir.parent.name + "/" + run_dir.name)
+    ax.set_title(run.path.parent.name + "/" + run.path.name)
     ax.legend()
     fig.tight_layout()
-    out = run_dir / "learning_curve.png"
+    out = run.learning_curve
     fig.savefig(out, dpi=100)
     plt.close(fig)
     return out

@@ -10,22 +10,16 @@ import torch
 from tensordict import TensorDict
 from torch import Tensor, nn
 
+from embody.agents.base import Agent
 from embody.agents.dreamerv2.behavior import Behavior
 from embody.agents.dreamerv2.config import DreamerV2Config
+from embody.agents.dreamerv2.openloop import openloop
 from embody.agents.dreamerv2.world_model import State, WorldModel, autocast, sample_onehot
+from embody.envs.keys import observation_key
 
 # Inductor's on-disk cache: a second process (or run) with the same shapes loads the compiled steps instead of
 # compiling them again. Kept out of /tmp so that it survives reboots; TORCHINDUCTOR_CACHE_DIR overrides it.
 os.environ.setdefault("TORCHINDUCTOR_CACHE_DIR", str(Path.home() / ".cache" / "embody" / "torchinductor"))
-
-
-def observation_key(observation_spec: Any) -> str:
-    """``pixels`` if the env renders images, else ``observation`` (the state vector)."""
-    keys = list(observation_spec.keys())
-    for key in ("pixels", "observation"):
-        if key in keys:
-            return key
-    raise ValueError(f"the agent needs a 'pixels' or 'observation' entry in the observation spec, got {keys}")
 
 
 def num_actions(action_spec: Any) -> int:
@@ -35,10 +29,12 @@ def num_actions(action_spec: Any) -> int:
     return int(action_spec.shape[-1])
 
 
-class DreamerV2Agent:
+class DreamerV2Agent(Agent):
     """DreamerV2 for a TorchRL env with a one-hot action and ``pixels`` or ``observation``.
 
     ``act`` steps the recurrent posterior once per env step; ``update`` trains on a (B, T) batch."""
+
+    capabilities = frozenset({"openloop"})
 
     def __init__(
         self,
@@ -144,6 +140,10 @@ class DreamerV2Agent:
         return {k: v.detach() for k, v in metrics.items()}
 
     # ----- checkpoints -----
+    def openloop(self, obs: Tensor, prev_action: Tensor, context: int = 5) -> tuple[Tensor, Tensor]:
+        """Real and imagined observations: `context` filtered steps, then imagination from the real actions."""
+        return openloop(self.world_model, obs, prev_action, self.num_actions, context)
+
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to resume learning: modules, slow critic, optimisers and the update count."""
         return {
