@@ -178,3 +178,29 @@ def test_config_sizes_and_overrides() -> None:
     assert DreamerV2Config(size="paper", deter=300).deter == 300
     with pytest.raises(ValueError):
         DreamerV2Config(size="paper", nonsense=1)
+
+
+def test_initialisation_is_glorot_uniform_with_zero_biases() -> None:
+    ag = agent(True, seed=2)
+    layers = [m for m in (*ag.world_model.modules(), *ag.behavior.modules())
+              if isinstance(m, torch.nn.Linear | torch.nn.Conv2d | torch.nn.ConvTranspose2d)]  # fmt: skip
+    assert len(layers) > 20
+    for m in layers:
+        w = m.weight
+        receptive = w[0][0].numel()
+        fan_in, fan_out = w.shape[1] * receptive, w.shape[0] * receptive
+        bound = math.sqrt(6.0 / (fan_in + fan_out))  # Glorot & Bengio (2010): U(−b, b)
+        assert w.abs().max() <= bound, m
+        if w.numel() >= 1000:  # enough draws to pin the spread: U(−b, b) has sd b/√3 (PyTorch's default: 1/√fan_in)
+            assert float(w.std()) == pytest.approx(bound / math.sqrt(3), rel=0.1), m
+        assert m.bias is None or torch.all(m.bias == 0), m
+    gru_norm = ag.world_model.rssm.gru.norm
+    assert torch.all(gru_norm.weight == 1) and torch.all(gru_norm.bias == 0)
+
+
+def test_kl_defaults_are_dreamerv2s_dmc_pairing() -> None:
+    from embody.agents.dreamerv2 import DreamerV2Config
+
+    cfg = DreamerV2Config()
+    # DreamerV2 (Hafner et al. 2021), configs for DMC: KL scale 1.0 with 1 free nat, balance 0.8.
+    assert (cfg.kl_scale, cfg.kl_free, cfg.kl_balance) == (1.0, 1.0, 0.8)

@@ -62,6 +62,7 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
     run_dir = tmp_path / "runs" / "cartpole" / "seed1"
     proc = _start(tmp_path, run_dir, steps=700, every=150)
     _wait_for(run_dir / "checkpoints" / "latest", proc)
+    time.sleep(0.3)  # into the next episode, whose rows are in the replay but not in the checkpoint
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     saved = tmp_path / "saved_checkpoint"
@@ -96,6 +97,18 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
     for key in ("observation", "action", "reward", "is_first", "is_terminal"):
         assert torch.equal(old[key], new[key]), key
     assert after.count == steps[-1] + len(rows)  # one row per step plus the reset row of each episode
+    assert bool(after.buffer.storage[n]["is_first"])  # the half-run episode's rows are gone; a new one starts
+
+    # Up to the checkpoint, the replay is exactly what an uninterrupted run of the same recipe holds.
+    reference = tmp_path / "reference" / "seed1"
+    whole = subprocess.run([sys.executable, str(tmp_path / "train_cartpole.py"), str(reference), "700", "150"],
+                           capture_output=True, timeout=600)  # fmt: skip
+    assert whole.returncode == 0, whole.stderr.decode()[-3000:]
+    uninterrupted = Replay(capacity, "observation", 2, 10)
+    uninterrupted.loads(_latest(reference) / "replay")
+    ref = uninterrupted.buffer.storage[:n]
+    for key in ("observation", "action", "reward", "is_first", "is_terminal"):
+        assert torch.equal(ref[key], old[key]), key
 
     for name in ("recipe.resolved.yaml", "meta.json", "learning_curve.png", "eval.csv"):
         assert (run_dir / name).exists(), name
