@@ -14,13 +14,13 @@ from typing import Any
 import numpy as np
 
 from embody.analysis.summary import episode_summary
-from embody.checkpoint import newest_state
 from embody.envs.keys import observation_key
 from embody.envs.torchrl import make_env
-from embody.episode import run_episode
 from embody.recipe import load
 from embody.rundir import RunDir, open_run
-from embody.train import make_agent
+from embody.training.checkpoint import newest_state
+from embody.training.episode import run_episode
+from embody.training.loop import make_agent
 
 SNAPSHOT_EVERY = 5  # control steps between stored snapshot frames (0.25 s)
 FRAME_SIZE = (128, 160)  # multiples of 16, as video codecs want
@@ -89,6 +89,6 @@ def evaluate(
 
 
 def _openloop(agent: Any, ep: Any, path: Path, context: int = 5, length: int = 50) -> None:
-    obs, prev_action, *_ = ep.replay_rows()
+    obs, prev_action = ep.observations()
     real, imagined = agent.openloop(obs[:length], prev_action[:length], context)
     np.savez_compressed(path, real=real[:, 0].numpy(), imagined=imagined[:, 0].numpy(), context=context)

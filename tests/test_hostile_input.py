@@ -18,18 +18,18 @@ import torch
 from conftest import PRESETS
 from synthetic_runs import make_run
 
-from embody.checkpoint import checkpoint_dirs, load_checkpoint, save_checkpoint
 from embody.cli import main
 from embody.errors import RunError
-from embody.replay import Replay
+from embody.training.checkpoint import checkpoint_dirs, load_checkpoint, save_checkpoint
+from embody.training.replay import Replay
 
 # A real run, as small as it gets: state observations, 25-step episodes, checkpoints at steps 75 and 100.
 TINY_RUN = [
     "--size", "tiny", "--steps", "100", "--no-progress", "--set", "observation={type: state}",
-    "--set", "control.episode_steps=25", "--set", "train.prefill_episodes=2", "--set", "train.train_every=10",
+    "--set", "control.episode_steps=25", "--set", "train.prefill_episodes=2", "--set", "train.train_ratio=4",
     "--set", "train.checkpoint_every=60", "--set", "train.eval_every=0", "--set", "train.log_every=50",
     "--set", "agent.batch_size=4", "--set", "agent.batch_length=10", "--set", "train.torch_threads=1",
-    "--set", "train.replay_capacity=1000",
+    "--set", "train.replay_capacity=1000", "--set", "agent.compile=false",
 ]  # fmt: skip
 
 

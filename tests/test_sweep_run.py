@@ -26,9 +26,9 @@ from embody.rundir import RunDir
 from embody.sweep.local import GpuPool, visible_gpus
 
 TINY = [
-    "observation={type: state}", "control.episode_steps=50", "train.prefill_episodes=1", "train.train_every=10",
+    "observation={type: state}", "control.episode_steps=50", "train.prefill_episodes=1", "train.train_ratio=4",
     "train.checkpoint_every=50", "train.eval_every=0", "train.log_every=50", "agent.batch_size=4",
-    "agent.batch_length=10", "train.torch_threads=1", "train.replay_capacity=2000",
+    "agent.batch_length=10", "train.torch_threads=1", "train.replay_capacity=2000", "agent.compile=false",
 ]  # fmt: skip
 ENV = {**os.environ, "PYTHONPATH": str(ROOT), "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
 

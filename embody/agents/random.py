@@ -28,6 +28,8 @@ class RandomAgent(Agent):
             raise ValueError(f"the random agent needs a one-hot discrete action spec, got {action_spec}")
         self.num_actions = int(action_spec.shape[-1])
 
+    sequence_shape = None  # it does not learn, so it needs no update batches
+
     def reset(self) -> None:
         """Nothing to reset: the policy has no state."""
 
@@ -50,6 +52,8 @@ class RandomAgent(Agent):
         """No learned state to restore."""
 
 
-def make_random(config: RandomConfig, observation_spec: Any, action_spec: Any, device: Any = "cpu") -> RandomAgent:
+def make_random(
+    config: RandomConfig, observation_spec: Any, action_spec: Any, device: Any = "cpu"
+) -> RandomAgent:
     """Registry factory for the ``random`` agent type."""
     return RandomAgent(action_spec)

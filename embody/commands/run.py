@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     from embody import recipe as recipes
     from embody import rundir, runlock
     from embody.envs.torchrl import make_env
-    from embody.train import train
+    from embody.training.loop import train
 
     overrides = list(args.overrides)
     if args.size:

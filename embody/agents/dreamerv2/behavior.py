@@ -9,13 +9,13 @@ import torch
 from torch import Tensor, nn
 
 from embody.agents.dreamerv2.config import DreamerV2Config
+from embody.agents.dreamerv2.heads import glorot_init, stacked_mlp
 from embody.agents.dreamerv2.world_model import (
     State,
     WorldModel,
     autocast,
     mlp,
     sample_onehot,
-    sample_straight_through,
 )
 
 
@@ -39,67 +39,91 @@ class Behavior(nn.Module):
         super().__init__()
         self.cfg = cfg
         units, layers = int(cfg.mlp_units), int(cfg.mlp_layers)
-        self.actor = mlp(cfg.feat_size, actions, units, layers)
-        self.critic = mlp(cfg.feat_size, 1, units, layers)
+        self.actor = glorot_init(mlp(cfg.feat_size, actions, units, layers))
+        self.critic = glorot_init(mlp(cfg.feat_size, 1, units, layers))
         self.slow_critic = copy.deepcopy(self.critic).requires_grad_(False)
         self.updates = 0
+        self.wm: WorldModel | None = None  # set by ``imagine`` (not a submodule); read by ``imagine_step``
 
-    def policy(self, feat: Tensor, explore: bool) -> Tensor:
-        """One-hot action from the actor: a sample when exploring, the mode otherwise."""
-        with autocast(self.cfg.precision, feat.device):
+    def imagine_step(self, feat: Tensor, h: Tensor, u_action: Tensor, u_state: Tensor) -> tuple[Tensor, ...]:
+        """One imagined step from the state (h, z) with features ``feat`` = [h, z]: the actor's action (sampled
+        with ``u_action`` (N, 1)), its log-prob and entropy (with actor gradients), and the prior's next state
+        (sampled with ``u_state`` (N, S, 1), no gradients) → (next feat, next h, log-prob (N,), entropy (N,))."""
+        assert self.wm is not None
+        rssm = self.wm.rssm
+        with autocast(self.cfg.precision, h.device):
             logits = self.actor(feat).float()
-        if explore:
-            return sample_onehot(torch.softmax(logits, -1))
-        return nn.functional.one_hot(logits.argmax(-1), logits.shape[-1]).float()
+        logp = torch.log_softmax(logits, -1)
+        action = sample_onehot(logp.detach().exp(), u_action)
+        logp_action = (action * logp).sum(-1)
+        entropy = -(logp.exp() * logp).sum(-1)
+        with torch.no_grad(), autocast(self.cfg.precision, h.device):
+            z = feat[:, rssm.deter :].reshape(-1, rssm.stoch, rssm.classes)
+            h, prior = rssm.img_step(State(h, z), action)
+            z = sample_onehot(torch.softmax(prior.float(), -1), u_state)  # no gradient flows through dynamics
+            h = h.float()
+        return torch.cat([h, z.flatten(-2)], -1), h, logp_action, entropy
 
     def imagine(self, wm: WorldModel, start: State) -> tuple[Tensor, Tensor, Tensor]:
         """Roll the prior forward H steps under the actor from N start states (dynamics without gradients).
 
         Returns feats (H+1, N, F), the actions' log-probs (H, N) and entropies (H, N), both with actor gradients."""
-        cfg, dev = self.cfg, start.h.device
-        state, feats, logps, ents = start, [start.feat()], [], []
-        for _ in range(cfg.horizon):
-            with autocast(cfg.precision, dev):
-                logits = self.actor(feats[-1]).float()
-            logp = torch.log_softmax(logits, -1)
-            action = sample_onehot(logp.detach().exp())
-            logps.append((action * logp).sum(-1))
-            ents.append(-(logp.exp() * logp).sum(-1))
-            with torch.no_grad(), autocast(cfg.precision, dev):
-                h, prior = wm.rssm.img_step(state, action)
-                state = State(h.float(), sample_straight_through(prior))
-            feats.append(state.feat())
+        cfg, dev, n = self.cfg, start.h.device, start.h.shape[0]
+        object.__setattr__(
+            self, "wm", wm
+        )  # a plain reference: the world model's weights are not the behaviour's
+        u_action = torch.rand(cfg.horizon, n, 1, device=dev)
+        u_state = torch.rand(cfg.horizon, n, wm.rssm.stoch, 1, device=dev)
+        h, feats, logps, ents = start.h, [start.feat()], [], []
+        for t in range(cfg.horizon):
+            feat, h, logp, ent = self.imagine_step(feats[-1], h, u_action[t], u_state[t])
+            feats.append(feat), logps.append(logp), ents.append(ent)
         return torch.stack(feats), torch.stack(logps), torch.stack(ents)
 
-    def loss(self, wm: WorldModel, start: State, is_terminal: Tensor) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
-        """Actor and critic losses from N detached start states → (actor loss, critic loss, metrics).
+    def targets(self, wm: WorldModel, feats: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+        """Without gradients: r̂ and ĉ of feats[1:] and the slow critic's value of every feat, (H, N) (H, N)
+        (H+1, N). With ``fused_heads`` the three heads run as one stack over all H+1 feats."""
+        with torch.no_grad(), autocast(self.cfg.precision, feats.device):
+            if self.cfg.fused_heads:
+                reward, disc, slow = stacked_mlp(feats, [wm.reward, wm.discount, self.slow_critic])
+                reward, disc = reward[1:], disc[1:]
+            else:
+                reward, disc, slow = wm.reward(feats[1:]), wm.discount(feats[1:]), self.slow_critic(feats)
+        return reward.squeeze(-1).float(), torch.sigmoid(disc.squeeze(-1).float()), slow.squeeze(-1).float()
+
+    def loss(
+        self, wm: WorldModel, start: State, is_terminal: Tensor
+    ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
+        """Actor and critic losses from N detached start states → (actor loss, critic loss, metrics)."""
+        feats, logp, ent = self.imagine(wm, State(start.h.detach(), start.z.detach()))
+        return self.objective(feats, logp, ent, is_terminal)
+
+    def objective(
+        self, feats: Tensor, logp: Tensor, ent: Tensor, is_terminal: Tensor
+    ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
+        """The losses of an imagined rollout (feats (H+1, N, F), log-probs and entropies (H, N)):
 
         actor: −w_t·(log π(a_t|s_t)·sg(R_t − v_slow(s_t)) + η·H[π(s_t)]), critic: w_t·½(v(s_t) − sg(R_t))²,
         both averaged over (H, N); w_t = (1 − terminal(s_0))·Π_{i≤t} γ·ĉ(s_i) is the chance s_t is reached."""
-        cfg, dev = self.cfg, start.h.device
-        feats, logp, ent = self.imagine(wm, State(start.h.detach(), start.z.detach()))
+        assert self.wm is not None
+        cfg = self.cfg
+        reward, cont, slow = self.targets(self.wm, feats)
         with torch.no_grad():
-            with autocast(cfg.precision, dev):
-                reward = wm.reward(feats[1:]).squeeze(-1).float()
-                cont = torch.sigmoid(wm.discount(feats[1:]).squeeze(-1).float())
-                slow = self.slow_critic(feats).squeeze(-1).float()
             disc = cfg.discount * cont
             target = lambda_return(reward, slow[1:], disc, cfg.discount_lambda)
             alive0 = 1.0 - is_terminal.float()
             weight = alive0 * torch.cumprod(torch.cat([torch.ones_like(disc[:1]), disc[:-1]]), 0)
             advantage = target - slow[:-1]
         actor_loss = -(weight * (logp * advantage + cfg.actor_entropy * ent)).mean()
-        with autocast(cfg.precision, dev):
+        with autocast(cfg.precision, feats.device):
             value = self.critic(feats[:-1]).squeeze(-1).float()
         critic_loss = (weight * 0.5 * (value - target).pow(2)).mean()
         metrics = {"actor_loss": actor_loss, "critic_loss": critic_loss, "actor_entropy": ent.mean(),
                    "imag_return": target.mean(), "imag_reward": reward.mean()}  # fmt: skip
         return actor_loss, critic_loss, metrics
 
-    def step_slow_critic(self) -> bool:
-        """Count one update; copy the critic into the slow critic every ``slow_critic_update``. True on a copy."""
+    def step_slow_critic(self) -> None:
+        """Count one update; copy the critic into the slow critic every ``slow_critic_update``."""
         self.updates += 1
         if self.updates % self.cfg.slow_critic_update == 0:
             self.slow_critic.load_state_dict(self.critic.state_dict())
-            return True
-        return False

@@ -41,7 +41,9 @@ def save_checkpoint(root: Path, agent: Any, replay: Any, counters: dict[str, Any
     name = f"step{counters['env_step']:010d}-{time.time_ns()}"
     tmp = root / f"{name}.tmp"
     tmp.mkdir()
-    torch.save({"agent": agent.state_dict(), "counters": dict(counters), "rng": _rng_state()}, tmp / "state.pt")
+    torch.save(
+        {"agent": agent.state_dict(), "counters": dict(counters), "rng": _rng_state()}, tmp / "state.pt"
+    )
     replay.dumps(tmp / "replay")
     os.replace(tmp, root / name)
     pointer = root / "latest.tmp"
