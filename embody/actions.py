@@ -14,11 +14,19 @@ import numpy as np
 
 @dataclass(frozen=True)
 class ActuatorLevels:
-    """One actuator pair: its recipe name, level list (right leg) and the MuJoCo actuator ids (right, left)."""
+    """One actuator pair: its recipe name, level list (right leg), the MuJoCo actuator ids (right, left), and
+    what each level does, in words (e.g. "knee extension")."""
 
     name: str
     levels: tuple[float, ...]
     ids: tuple[int, int]
+    words: tuple[str, ...] = ()
+
+    def describe(self, level: float) -> str:
+        """The words for `level` (one of `levels`); empty when the actuator gave none."""
+        if not self.words:
+            return ""
+        return self.words[self.levels.index(level)]
 
 
 class ActionTable:

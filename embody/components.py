@@ -21,6 +21,8 @@ class Mounts:
     """Named attachment points of a body, per side: mount name -> MjSpec element name."""
 
     sides: dict[str, dict[str, str]] = field(default_factory=dict)
+    # Joint mount -> (what a positive angle is, what a negative one is), e.g. "knee": ("flexion", "extension").
+    directions: dict[str, tuple[str, str]] = field(default_factory=dict)
 
     def get(self, side: str, mount: str) -> str:
         """The element name of `mount` on `side`, or a KeyError naming the available mounts."""

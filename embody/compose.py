@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -32,6 +33,13 @@ class Composed:
     mounts: Mounts
     camera_height: float
     sole_geoms: dict[str, list[int]] = field(default_factory=dict)
+    # Called with (model, data) before every physics substep, e.g. to switch a slack wire's damping off.
+    substep_hooks: list[Callable[[mujoco.MjModel, mujoco.MjData], None]] = field(default_factory=list)
+
+    def before_substep(self, data: mujoco.MjData) -> None:
+        """Run the components' per-substep hooks; whoever steps the model calls this before each mj_step."""
+        for hook in self.substep_hooks:
+            hook(self.model, data)
 
 
 def _scene(spec: mujoco.MjSpec, physics_dt: float) -> None:
@@ -150,11 +158,26 @@ def build(recipe: BaseModel) -> Composed:
         calibrate = getattr(component, "calibrate", None)
         if calibrate is not None:
             calibrate(spec, model, data)
+    # The terrain's contact law depends on each body's inverse weight, known only once compiled.
+    terrain_calibrate = getattr(terrain, "calibrate", None)
+    if terrain_calibrate is not None:
+        terrain_calibrate(spec, model)
     spec.add_key(name="stand", qpos=stand.tolist())
     model = spec.compile()
     levels = [
-        ActuatorLevels(name, tuple(cfg.levels), tuple(model.actuator(n).id for n in names))
-        for name, cfg, _, names in actuators
+        ActuatorLevels(
+            name,
+            tuple(cfg.levels),
+            tuple(model.actuator(n).id for n in names),
+            tuple(component.describe(v) for v in cfg.levels),
+        )
+        for name, cfg, component, names in actuators
     ]
     actions = ActionTable(levels, model.nu)
-    return Composed(spec, model, actions, rewards, terrain, mounts, body.standing_height(), sole)
+    hooks = []
+    for _, _, component, _ in actuators:
+        bind = getattr(component, "bind", None)
+        if bind is not None:
+            bind(model)
+            hooks.append(component.switch_damping)
+    return Composed(spec, model, actions, rewards, terrain, mounts, body.standing_height(), sole, hooks)

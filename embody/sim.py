@@ -105,7 +105,9 @@ class Simulation:
         d.ctrl[:] = self.composed.actions.control(action)
         x0 = d.qpos[self._x]
         power = self._power
+        before = self.composed.before_substep
         for i in range(self.substeps):
+            before(d)
             mujoco.mj_step(m, d)
             # actuator_force/velocity come from the same forward pass, so F·v is the power of that substep.
             np.multiply(d.actuator_force, d.actuator_velocity, out=power[i])
@@ -145,7 +147,10 @@ class Simulation:
             0.0,
             self.composed.terrain.height(x) + self.composed.camera_height,
         )
-        mujoco.mj_kinematics(self.model, self.data)  # place the camera; only rendering needs it
+        # mj_kinematics brings the bodies (mj_step leaves them one substep behind) and the rig to this qpos;
+        # camera poses are only updated by mj_camlight.
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_camlight(self.model, self.data)
 
     def _check_physics(self) -> None:
         d = self.data

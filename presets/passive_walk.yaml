@@ -16,18 +16,23 @@ actuators:
     insertion: vas.insertion
     stiffness: 8000
     damping: 100
+    travel: 0.08  # a 400 N pull stretches the 8000 N/m spring 50 mm
+    pulls: knee extension
     levels: [400, 0, -400]
   gas:
     type: pneumatic_spring
     origin: gas.origin
-    route: [knee.wrap@knee.back, gas.via, ankle.wrap@ankle.back]
+    route: [knee.wrap@knee.back, gas.via]
     insertion: gas.insertion
     stiffness: 3000
     damping: 100
+    travel: 0.16  # a 400 N pull stretches the 3000 N/m spring 133 mm
+    pulls: ankle plantarflexion, knee flexion
     levels: [0, -400]
   hip:
     type: quasi_direct_drive
     mount: hip
+    positive: flexion
     armature: 1.22e-2
     levels: [24, 18, -18, -24]
 passive:

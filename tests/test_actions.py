@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from conftest import PAPER_PRESETS, PRESETS, composed
@@ -47,4 +49,21 @@ def test_actions_command_prints_the_table(capsys: pytest.CaptureFixture[str]) ->
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].split() == ["action", "hip_r", "hip_l", "knee_r", "knee_l", "ankle_r", "ankle_l"]
     assert len(lines) == 25
-    assert lines[1].split() == ["0", "753", "-753", "502", "-251", "251", "0"]
+    # Each value with its direction in words; Table 4's signs: + extends the knee and plantarflexes the ankle.
+    cells = [c.strip() for c in re.split(r"(?<=\))\s+|^\d+\s+", lines[1]) if c.strip()]
+    assert cells == [
+        "753 (hip flexion)",
+        "-753 (hip extension)",
+        "502 (knee extension)",
+        "-251 (knee flexion)",
+        "251 (ankle plantarflexion)",
+        "0 (off)",
+    ]
+
+
+def test_actions_command_names_the_muscle_pulls(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["actions", str(PRESETS / "passive_walk.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "-400 (pull: knee extension)" in out  # VAS
+    assert "-400 (pull: ankle plantarflexion, knee flexion)" in out  # GAS
+    assert "400 (push: wire slack)" in out

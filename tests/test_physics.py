@@ -1,4 +1,7 @@
-"""Physics of the composed models: the wire's spring law, motor inertia, and believable random-action episodes."""
+"""Physics of the composed models: the wire's spring law and the motors' inertia.
+
+The ground contact, the signs and the wires have their own test_physics_*.py files.
+"""
 
 from __future__ import annotations
 
@@ -55,8 +58,10 @@ def test_hip_inertia_differs_by_the_armature() -> None:
         full = np.zeros((m.nv, m.nv))
         mujoco.mj_fullM(m, d, full)
         diag[name] = full[_hip_dof(m), _hip_dof(m)]
-    # The passive femur also carries its two 13 g pistons (about 1e-4 kg·m² about the hip).
-    assert diag["torque_walk"] - diag["passive_walk"] == pytest.approx(22.83 - 1.22e-2, abs=5e-4)
+    # The passive femur also carries its two 13 g pistons, at (0.045, 0.12) m (VAS) and (0.045, 0.2) m (GAS)
+    # from the hip: 0.013 * (0.0164 + 0.0420) = 7.6e-4 kg·m².
+    pistons = 0.013 * (0.045**2 + 0.12**2 + 0.045**2 + 0.2**2)
+    assert diag["torque_walk"] - diag["passive_walk"] == pytest.approx(22.83 - 1.22e-2 - pistons, abs=1e-5)
 
 
 def test_servo_hip_accelerates_far_less_under_the_same_torque() -> None:
@@ -68,55 +73,3 @@ def test_servo_hip_accelerates_far_less_under_the_same_torque() -> None:
         mujoco.mj_forward(m, d)
         accel[name] = abs(d.qacc[_hip_dof(m)])
     assert accel["passive_walk"] >= 50 * accel["torque_walk"]
-
-
-def _piston_ids(m: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
-    joints = [j for j in range(m.njnt) if "piston" in m.joint(j).name]
-    return np.array([m.jnt_qposadr[j] for j in joints], dtype=int), m.jnt_range[joints]
-
-
-@pytest.mark.parametrize("name", PAPER_PRESETS)
-def test_random_episodes_stay_believable(name: str) -> None:
-    """10 episodes x 500 control steps of random levels: no NaN, no warning, and physically sane numbers."""
-    c = composed(name)
-    m = c.model
-    d = mujoco.MjData(m)
-    rng = np.random.default_rng(0)
-    weight = float(m.body_subtreemass[0]) * -m.opt.gravity[2]
-    piston_q, piston_range = _piston_ids(m)
-    pelvis_geom = m.geom("pelvis").id
-    pelvis_x = m.jnt_qposadr[m.joint("pelvis_x").id]
-    substeps = round(0.05 / m.opt.timestep)
-    worst_travel = worst_force = worst_pelvis = 0.0
-    for _ in range(10):
-        mujoco.mj_resetDataKeyframe(m, d, 0)
-        for _ in range(500):
-            d.ctrl[:] = c.actions.control(int(rng.integers(len(c.actions))))
-            for _ in range(substeps):
-                mujoco.mj_step(m, d)
-                if piston_q.size:
-                    q = d.qpos[piston_q]
-                    worst_travel = max(
-                        worst_travel,
-                        float(np.max(piston_range[:, 0] - q)),
-                        float(np.max(q - piston_range[:, 1])),
-                    )
-                n = d.ncon
-                if n:
-                    # Pyramidal cones: a contact's normal force is the sum of its facet forces.
-                    adr, dim = d.contact.efc_address[:n], d.contact.dim[:n]
-                    normal = np.array(
-                        [d.efc_force[a : a + 2 * (k - 1)].sum() for a, k in zip(adr, dim, strict=True)]
-                    )
-                    worst_force = max(worst_force, float(normal.max()))
-                    on_pelvis = (d.contact.geom1[:n] == pelvis_geom) | (d.contact.geom2[:n] == pelvis_geom)
-                    if on_pelvis.any():
-                        worst_pelvis = min(worst_pelvis, float(d.contact.dist[:n][on_pelvis].min()))
-            assert np.isfinite(d.qpos).all()
-        assert all(w.number == 0 for w in d.warning), [
-            mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number
-        ]
-        assert abs(d.qpos[pelvis_x]) < 50  # nothing was launched
-    assert worst_travel < 0.005, f"a piston left its travel by {worst_travel * 1000:.1f} mm"
-    assert worst_pelvis > -0.005, f"the pelvis sank {-worst_pelvis * 1000:.1f} mm into the ground"
-    assert worst_force < 20 * weight, f"a contact force reached {worst_force / weight:.1f} x body weight"

@@ -23,17 +23,48 @@ class JointMotorConfig(ActuatorConfig):
     limit_solref: tuple[float, float] | None = Field(
         None, description="joint-limit (time constant, damping ratio); None keeps the body's"
     )
+    positive: str | None = Field(
+        None,
+        description="the direction a positive level drives the joint, in the body's words (e.g. 'extension'); "
+        "None: the direction of a positive joint angle",
+    )
 
 
 class JointMotor:
-    """One torque motor per side (gear 1: ctrl is the output-shaft torque)."""
+    """One torque motor per side (gear ±1: ctrl is the output-shaft torque, its sign chosen by `positive`)."""
 
     def __init__(self, name: str, config: JointMotorConfig) -> None:
         self.name, self.config = name, config
+        self.words: tuple[str, str] = ("+", "-")  # what a positive and a negative level do, set by build()
+
+    def describe(self, level: float) -> str:
+        """The direction `level` drives the right leg's joint, in words."""
+        if level == 0:
+            return "off"
+        return f"{self.config.mount} {self.words[0] if level > 0 else self.words[1]}"
+
+    def _gear(self, ctx: BuildContext) -> float:
+        """+1 when a positive level drives the joint's positive angle, -1 when it drives the opposite one."""
+        c = self.config
+        words = ctx.mounts.directions.get(c.mount)
+        if words is None:
+            if c.positive is not None:
+                raise ValueError(f"{self.name}: the body names no directions for mount '{c.mount}'")
+            return 1.0
+        if c.positive is None or c.positive == words[0]:
+            self.words = words
+            return 1.0
+        if c.positive == words[1]:
+            self.words = (words[1], words[0])
+            return -1.0
+        raise ValueError(
+            f"{self.name}.positive: '{c.positive}' is not a direction of '{c.mount}'; use {words[0]} or {words[1]}"
+        )
 
     def build(self, ctx: BuildContext) -> list[str]:
         """Add the motors; return their actuator names, right side first."""
         c = self.config
+        gear = self._gear(ctx)
         names = []
         for side in SIDES:
             names.append(f"{self.name}_{side}")
@@ -48,7 +79,7 @@ class JointMotor:
                 name=names[-1],
                 target=joint,
                 trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                gear=[1, 0, 0, 0, 0, 0],
+                gear=[gear, 0, 0, 0, 0, 0],
                 ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
                 ctrlrange=[min(c.levels), max(c.levels)],
             )

@@ -4,7 +4,11 @@ The cylinder drives a piston on a slide joint fixed to the segment of the `origi
 from the piston over the `route` wraps to the `insertion`; it carries the spring, and `springlength="0 L0"` makes
 it a wire that only pulls. The slide joint is what puts spring and actuator in series (on one tendon they would
 act in parallel). Slide q = 0 is the cylinder's extended end stop; negative q retracts the piston and pulls the
-wire, so negative force pulls, as in MuJoCo's sign convention.
+wire, so negative force pulls, as in MuJoCo's sign convention. A positive force drives the piston back to its
+extended stop: a wire cannot push, so it only lets the wire go slack (docs/physics.md).
+
+MuJoCo damps a tendon even inside its spring's dead-band, so `switch_damping` gives each wire its damping only
+while it is taut; the simulation calls it before every physics substep.
 """
 
 from __future__ import annotations
@@ -12,7 +16,8 @@ from __future__ import annotations
 from typing import Literal
 
 import mujoco
-from pydantic import Field
+import numpy as np
+from pydantic import Field, model_validator
 
 from embody.actuators.base import ActuatorConfig
 from embody.components import SIDES, BuildContext
@@ -31,7 +36,10 @@ class PneumaticSpringConfig(ActuatorConfig):
     stiffness: float = Field(8000.0, ge=0, description="series spring [N/m]")
     damping: float = Field(100.0, ge=0, description="series damper [N·s/m]")
     slack: float = Field(0.0, description="wire length beyond the standing-pose length before it pulls [m]")
-    travel: float = Field(0.08, gt=0, description="piston stroke [m]")
+    travel: float = Field(
+        0.08, gt=0, description="piston stroke [m]; must let the wire stretch to the largest pull level"
+    )
+    pulls: str = Field("knee extension", description="what a pull does to the joints, in words")
     piston_mass: float = Field(0.013, gt=0, description="piston and rod mass [kg]")
     piston_armature: float = Field(
         0.5, ge=0, description="reflected inertia of the cylinder's air and rod [kg]"
@@ -42,12 +50,48 @@ class PneumaticSpringConfig(ActuatorConfig):
     )
     levels: list[float] = Field([400.0, 0.0, -400.0], min_length=1)
 
+    @model_validator(mode="after")
+    def _stroke_reaches_every_pull(self) -> PneumaticSpringConfig:
+        """At the standing pose a pull of F stretches the spring F/k (plus any slack) before the wire holds it."""
+        pull = max((-f for f in self.levels if f < 0), default=0.0)
+        if self.stiffness > 0 and pull > 0:
+            needed = pull / self.stiffness + max(self.slack, 0.0)
+            if self.travel < 1.1 * needed:
+                raise ValueError(
+                    f"travel {self.travel} m cannot transmit a {pull:g} N pull through a {self.stiffness:g} N/m "
+                    f"spring: the spring stretches {needed * 1000:.0f} mm; give at least {1.1 * needed:.3f} m"
+                )
+        return self
+
 
 class PneumaticSpring:
     """Adds a piston, a wire and a cylinder force per side."""
 
     def __init__(self, name: str, config: PneumaticSpringConfig) -> None:
         self.name, self.config = name, config
+        self._wires = np.zeros(0, dtype=int)  # tendon ids, set by `bind`
+        self._rest = np.zeros(0)
+
+    def describe(self, level: float) -> str:
+        """What `level` does on the right leg, in words."""
+        if level < 0:
+            return f"pull: {self.config.pulls}"
+        if level > 0:
+            return "push: wire slack"
+        return "off"
+
+    def bind(self, model: mujoco.MjModel) -> None:
+        """Remember the compiled wires' ids and rest lengths for `switch_damping`."""
+        self._wires = np.array([model.tendon(t).id for t in self.tendon_names()], dtype=int)
+        self._rest = model.tendon_lengthspring[self._wires, 1].copy()
+
+    def switch_damping(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Damp each wire only while it is taut: a slack wire transmits nothing, spring or damper.
+
+        Uses the tendon lengths of the last forward pass, so the switch lags the state by one substep.
+        """
+        taut = data.ten_length[self._wires] > self._rest
+        model.tendon_damping[self._wires] = np.where(taut, self.config.damping, 0.0)
 
     def tendon_names(self) -> list[str]:
         """The wire tendons, right side first; `compose` sets their rest length on the standing pose."""

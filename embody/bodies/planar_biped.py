@@ -18,6 +18,14 @@ from embody.components import SIDES, ComponentConfig, Mounts
 BODY_CONTYPE, BODY_CONAFFINITY = 2, 1
 FLEX = [0.0, -1.0, 0.0]  # rotation axis for which + is flexion / dorsiflexion with the foot pointing along +x
 KNEE_FLEX = [0.0, 1.0, 0.0]
+KNEE_WRAP_RADIUS = 0.035  # [m]: the VAS moment arm at the knee while the wire wraps
+# What a positive and a negative angle of each joint mean, in words (for actuator signs and the action table).
+DIRECTIONS = {
+    "hip": ("flexion", "extension"),
+    "knee": ("flexion", "extension"),
+    "ankle": ("dorsiflexion", "plantarflexion"),
+    "foot": ("dorsiflexion", "plantarflexion"),
+}
 
 
 class Segment(ComponentConfig):
@@ -40,6 +48,11 @@ class PlanarBipedConfig(ComponentConfig):
     hip_width: float = Field(0.16, gt=0, description="lateral distance between the hips [m]")
     heel: float = Field(0.03, ge=0, description="heel lever behind the ankle axis, GAS insertion [m]")
     radius: float = Field(0.018, gt=0, description="capsule radius of the leg links [m]")
+    tibia_clearance: float = Field(
+        0.05,
+        gt=0,
+        description="the tibia's collision capsule stops this far above the ankle axis, so the foot carries the load [m]",
+    )
     limit_solref: tuple[float, float] = Field(
         (0.005, 1.0), description="joint-limit stiffness (time constant, damping ratio)"
     )
@@ -89,7 +102,7 @@ class PlanarBiped:
             conaffinity=BODY_CONAFFINITY,
             rgba=[0.35, 0.35, 0.4, 1],
         )
-        mounts = Mounts()
+        mounts = Mounts(directions=dict(DIRECTIONS))
         for side in SIDES:
             mounts.sides[side] = self._leg(spec, pelvis, side)
         return mounts
@@ -131,7 +144,8 @@ class PlanarBiped:
         tibia = femur.add_body(name=f"tibia_{side}", pos=[0, 0, -c.femur.length])
         _inertial(tibia, c.tibia, [0, 0, -c.tibia.length / 2])
         self._joint(tibia, f"knee_{side}", "knee", KNEE_FLEX)
-        self._capsule(tibia, f"tibia_{side}", [0, 0, 0], [0, 0, -c.tibia.length], color)
+        # Ends above the ankle: with the ankle at either limit the cap stays clear of a ground the foot stands on.
+        self._capsule(tibia, f"tibia_{side}", [0, 0, 0], [0, 0, -(c.tibia.length - c.tibia_clearance)], color)
 
         ankle = tibia.add_body(name=f"ankle_{side}", pos=[0, 0, -c.tibia.length])
         _inertial(ankle, c.ankle, [c.ankle.length / 2, 0, 0])
@@ -145,21 +159,23 @@ class PlanarBiped:
 
         sites = {
             # VAS: front of the femur, over the knee, onto the tibia's front (patellar tendon).
-            "vas.origin": (femur, [0.045, 0, -0.06]),
+            "vas.origin": (femur, [0.045, 0, -0.12]),
             "vas.insertion": (tibia, [0.03, 0, -0.07]),
-            "knee.front": (femur, [0.06, 0, -c.femur.length]),
-            # GAS: back of the femur, behind the knee and the ankle, onto the heel.
-            "gas.origin": (femur, [-0.045, 0, -0.06]),
+            # Side site below and in front of the knee axis: it keeps the wire on the front-and-under side of the
+            # wrap over the whole flexion range (a site straight in front flips the path at 113 degrees).
+            "knee.front": (femur, [0.05, 0, -c.femur.length - 0.05]),
+            # GAS: back of the femur, behind the knee, down the shin onto the heel. The heel insertion lies
+            # behind the ankle axis for every ankle angle, so the wire needs no ankle wrap.
+            "gas.origin": (femur, [-0.045, 0, -0.2]),
             "gas.insertion": (ankle, [-c.heel, 0, 0.0]),
             "knee.back": (femur, [-0.06, 0, -c.femur.length]),
-            "gas.via": (tibia, [-0.04, 0, -c.tibia.length / 2]),
-            "ankle.back": (tibia, [-0.06, 0, -c.tibia.length]),
+            "gas.via": (tibia, [-0.04, 0, -0.12]),
         }
         mounts = {m: f"{m.replace('.', '_')}_{side}" for m in sites}
         for mount, (body, pos) in sites.items():
             body.add_site(name=mounts[mount], pos=pos, size=[0.006, 0, 0], rgba=[1, 1, 0, 0.6])
-        # Wrap cylinders (axis along y) keep the wires on the right side of the knee and the ankle.
-        wraps = {"knee.wrap": (tibia, [0, 0, 0], 0.035), "ankle.wrap": (ankle, [0, 0, 0], 0.03)}
+        # Wrap cylinder (axis along y) at the knee axis keeps the wires on their side of the knee.
+        wraps = {"knee.wrap": (tibia, [0, 0, 0], KNEE_WRAP_RADIUS)}
         for mount, (body, pos, radius) in wraps.items():
             name = f"{mount.replace('.', '_')}_{side}"
             body.add_geom(

@@ -6,4 +6,4 @@ extends: ../passive_walk.yaml
 name: springs_servo_hip_walk
 description: Passive model with a non-back-drivable servo hip, v_d = 1.5 m/s
 actuators:
-  hip: {type: servo, mount: hip, armature: 22.83, damping: 300, levels: [24, 18, -18, -24]}
+  hip: {type: servo, mount: hip, positive: flexion, armature: 22.83, damping: 300, levels: [24, 18, -18, -24]}

@@ -1,0 +1,95 @@
+"""Random-action episodes measured at every physics substep: the ground contacts the physics tests check.
+
+Each episode resets like training does (the standing keyframe plus the recipe's reset noise), then holds one
+random action per control step. Nothing renders: the survey builds the simulation with state observations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cache
+
+import mujoco
+import numpy as np
+from conftest import PRESETS
+
+from embody.recipe import read_raw, validate
+from embody.sim import Simulation
+
+ALL_PRESETS = [
+    "passive_walk",
+    "passive_run",
+    "torque_walk",
+    "torque_run",
+    "ablations/backdrivable_no_springs",
+    "ablations/passive_no_joint_springs",
+    "ablations/springs_servo_hip",
+]
+
+
+@dataclass
+class Survey:
+    """What the ground saw over all episodes of one preset."""
+
+    weight: float  # body weight [N]
+    foot_penetration: list[float] = field(default_factory=list)  # deepest foot contact per substep in contact [m]
+    peak_force: float = 0.0  # largest normal force of any one ground contact [N]
+    upright_non_foot: list[str] = field(default_factory=list)  # geoms other than feet touching, pelvis > 0.5 m
+    warnings: int = 0
+    finite: bool = True
+
+
+def normal_forces(data: mujoco.MjData) -> np.ndarray:
+    """Normal force of each contact: with pyramidal cones, the sum of its facet forces."""
+    n = data.ncon
+    adr, dim = data.contact.efc_address[:n], data.contact.dim[:n]
+    return np.array([data.efc_force[a : a + 2 * (k - 1)].sum() for a, k in zip(adr, dim, strict=True)])
+
+
+def state_recipe(name: str):
+    """The preset with state observations: the same physics, nothing rendered."""
+    raw = read_raw(PRESETS / f"{name}.yaml")
+    raw["observation"] = {"type": "state"}
+    return validate(raw, name)
+
+
+def simulation(name: str) -> Simulation:
+    """The preset's simulation with state observations."""
+    return Simulation(state_recipe(name))
+
+
+@cache
+def survey(name: str, episodes: int = 10, steps: int = 500) -> Survey:
+    """Seeds 0..episodes-1, each `steps` random actions; cached, so several tests share one run."""
+    sim = simulation(name)
+    m, d, c = sim.model, sim.data, sim.composed
+    ground = m.geom("ground").id
+    feet = {g for ids in c.sole_geoms.values() for g in ids}
+    pelvis = m.body("pelvis").id
+    out = Survey(weight=float(m.body_subtreemass[0]) * -m.opt.gravity[2])
+    for seed in range(episodes):
+        sim.seed(seed)
+        sim.reset()
+        rng = np.random.default_rng(1000 + seed)
+        for _ in range(steps):
+            d.ctrl[:] = c.actions.control(int(rng.integers(len(c.actions))))
+            for _ in range(sim.substeps):
+                c.before_substep(d)
+                mujoco.mj_step(m, d)
+                n = d.ncon
+                if not n:
+                    continue
+                g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
+                other = np.where(g1 == ground, g2, g1)
+                on_ground = (g1 == ground) | (g2 == ground)
+                foot = on_ground & np.isin(other, list(feet))
+                if foot.any():
+                    out.foot_penetration.append(float(-d.contact.dist[:n][foot].min()))
+                out.peak_force = max(out.peak_force, float(normal_forces(d)[on_ground].max(initial=0.0)))
+                if d.xpos[pelvis, 2] > 0.5:
+                    out.upright_non_foot += [m.geom(g).name for g in other[on_ground & ~foot]]
+            if not np.isfinite(d.qpos).all():
+                out.finite = False
+                return out
+        out.warnings += sum(int(w.number) for w in d.warning)
+    return out
