@@ -28,10 +28,10 @@ class SlopeConfig(ComponentConfig):
     type: Literal["slope"] = "slope"
     angle: float = Field(0.0, ge=-30, le=30, description="[deg], negative descends")
     friction: float = Field(1.0, gt=0)
-    stiffness: float = Field(1e5, gt=0, description="ground contact stiffness [N/m], the same for every body")
-    damping: float = Field(400.0, ge=0, description="ground contact damping [N·s/m]")
+    stiffness: float = Field(2e5, gt=0, description="ground contact stiffness [N/m], the same for every body")
+    damping: float = Field(300.0, ge=0, description="ground contact damping [N·s/m]")
     impedance: float = Field(
-        0.5, gt=0, lt=1, description="MuJoCo solimp d (constant): the share of a contact solved as a hard one"
+        0.2, gt=0, lt=1, description="MuJoCo solimp d (constant): the share of a contact solved as a hard one"
     )
 
 

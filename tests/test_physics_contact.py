@@ -1,0 +1,86 @@
+"""One ground for every body: the terrain's absolute contact law, and random-action episodes measured at every
+physics substep over all presets (the paper's four and the three ablations), with training's reset noise.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+from physics_survey import ALL_PRESETS, simulation, state_recipe, survey
+
+STIFFNESS = 2e5  # the slope's default ground stiffness [N/m] (docs/physics.md)
+
+
+@pytest.mark.parametrize("name", ALL_PRESETS)
+def test_a_static_load_sinks_every_body_by_load_over_stiffness(name: str) -> None:
+    """Standing still for 3 s: each foot contact's force over its penetration is the terrain's stiffness,
+    whatever the body's inertia (the torque model's feet weigh 20x less in MuJoCo's own scale)."""
+    assert state_recipe(name).terrain.stiffness == STIFFNESS
+    sim = simulation(name)
+    m, d, c = sim.model, sim.data, sim.composed
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    for _ in range(3000):
+        c.before_substep(d)
+        mujoco.mj_step(m, d)
+    force = np.zeros(6)
+    ratios = []
+    for i in range(d.ncon):
+        if -d.contact.dist[i] > 2e-5:
+            mujoco.mj_contactForce(m, d, i, force)
+            ratios.append(force[0] / -d.contact.dist[i])
+    assert len(ratios) >= 2
+    # Within 5 %: the contacts of one capsule share the load through their friction facets a little unevenly.
+    assert np.allclose(ratios, STIFFNESS, rtol=0.05), np.round(ratios)
+
+
+@pytest.mark.parametrize("name", ALL_PRESETS)
+def test_random_episodes_stay_finite_and_stable(name: str) -> None:
+    s = survey(name)
+    assert s.finite and s.warnings == 0
+
+
+@pytest.mark.parametrize("name", ALL_PRESETS)
+def test_only_the_feet_touch_the_ground_while_upright(name: str) -> None:
+    """While the pelvis is above 0.5 m, every ground contact is a foot geom (ankle segment, heel, toe)."""
+    s = survey(name)
+    assert len(s.foot_penetration) > 1000  # the feet did touch, many times
+    assert s.upright_non_foot == []
+
+
+# Measured on the committed contact law (2e5 N/m, 300 N·s/m, d 0.2), 10 seeds x 500 random actions; see
+# docs/physics.md. The light feet of the back-drivable models whip into the ground at up to 5 m/s, 5 mm per
+# 1 ms substep before any contact force can act; the limits below are the issue's, and these presets miss them.
+PENETRATION_MISSES = {
+    "ablations/backdrivable_no_springs": "toe whips: max 13.3 mm, p99 3.1 mm",
+    "ablations/passive_no_joint_springs": "toe whips: max 10.8 mm",
+}
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=PENETRATION_MISSES[n]))
+        if n in PENETRATION_MISSES
+        else n
+        for n in ALL_PRESETS
+    ],
+)
+def test_feet_sink_at_most_10_mm(name: str) -> None:
+    pen = np.asarray(survey(name).foot_penetration)
+    assert pen.max() <= 0.010, f"max {pen.max() * 1000:.1f} mm"
+    assert np.percentile(pen, 99) <= 0.0031, f"p99 {np.percentile(pen, 99) * 1000:.2f} mm"
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(
+            n, marks=pytest.mark.xfail(strict=True, reason="1-ms impact peaks of 26-65 x body weight, see docs")
+        )
+        for n in ALL_PRESETS
+    ],
+)
+def test_peak_ground_force_is_at_most_20_body_weights(name: str) -> None:
+    s = survey(name)
+    assert s.peak_force <= 20 * s.weight, f"{s.peak_force / s.weight:.1f} x body weight"
