@@ -12,10 +12,14 @@ from physics_survey import ALL_PRESETS, simulation, state_recipe, survey
 STIFFNESS = 2e5  # the slope's default ground stiffness [N/m] (docs/physics.md)
 
 
-@pytest.mark.parametrize("name", ALL_PRESETS)
+# Every preset that stands unaided (without its ankle spring the passive model folds at the ankle).
+STANDING = [n for n in ALL_PRESETS if n != "ablations/passive_no_joint_springs"]
+
+
+@pytest.mark.parametrize("name", STANDING)
 def test_a_static_load_sinks_every_body_by_load_over_stiffness(name: str) -> None:
-    """Standing still for 3 s: each foot contact's force over its penetration is the terrain's stiffness,
-    whatever the body's inertia (the torque model's feet weigh 20x less in MuJoCo's own scale)."""
+    """Standing still for 3 s: each foot contact's force over its depth is the terrain's stiffness, whatever
+    the body's inertia (MuJoCo's own scale weighs the torque model's ankle 20x heavier than the passive one's)."""
     assert state_recipe(name).terrain.stiffness == STIFFNESS
     sim = simulation(name)
     m, d, c = sim.model, sim.data, sim.composed
@@ -24,13 +28,15 @@ def test_a_static_load_sinks_every_body_by_load_over_stiffness(name: str) -> Non
         c.before_substep(d)
         mujoco.mj_step(m, d)
     force = np.zeros(6)
-    ratios = []
+    loads, ratios = [], []
     for i in range(d.ncon):
+        mujoco.mj_contactForce(m, d, i, force)
+        loads.append(force[0])
         if -d.contact.dist[i] > 2e-5:
-            mujoco.mj_contactForce(m, d, i, force)
             ratios.append(force[0] / -d.contact.dist[i])
-    assert len(ratios) >= 2
-    # Within 5 %: the contacts of one capsule share the load through their friction facets a little unevenly.
+    weight = float(m.body_subtreemass[0]) * -m.opt.gravity[2]
+    assert sum(loads) == pytest.approx(weight, rel=0.02)  # nearly at rest, on its feet
+    assert len(ratios) >= 4
     assert np.allclose(ratios, STIFFNESS, rtol=0.05), np.round(ratios)
 
 
