@@ -1,0 +1,109 @@
+"""Open-loop gaits: can each body walk with its paper's action set, without any learning?
+
+For each preset, each of the 12 mirrored action pairs (an action and the one with the legs swapped) is
+alternated, each held for 0.15-0.5 s, for 10 s from the standing pose. Prints the best pairs by forward
+distance among those upright (pelvis at or above z0 = 0.7 m) at least 80 % of the time, with the actuator work.
+
+    python benchmarks/open_loop_gait.py [PRESET ...] [--top 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from embody.recipe import read_raw, validate
+from embody.sim import Simulation
+
+ROOT = Path(__file__).resolve().parents[1]
+PRESETS = [
+    "passive_walk",
+    "passive_run",
+    "torque_walk",
+    "torque_run",
+    "ablations/backdrivable_no_springs",
+    "ablations/passive_no_joint_springs",
+    "ablations/springs_servo_hip",
+]
+HOLDS = [0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]  # seconds each action of the pair is held
+DURATION = 10.0
+Z0 = 0.7
+UPRIGHT = 0.8
+
+
+@dataclass(frozen=True)
+class Gait:
+    """One open-loop gait and what it did in DURATION seconds."""
+
+    pair: tuple[int, int]
+    hold: float
+    distance: float  # forward [m]
+    upright: float  # fraction of control steps with the pelvis at or above Z0
+    energy_kj: float  # Σ|P|·dt over every actuator
+
+
+def mirrored_pairs(sim: Simulation) -> list[tuple[int, int]]:
+    """Each action with its mirror: every actuator's level i swapped for n-1-i (the legs exchange roles)."""
+    table = sim.composed.actions
+    index = {choice: k for k, choice in enumerate(table.choices)}
+    pairs = set()
+    for k, choice in enumerate(table.choices):
+        mirror = tuple(len(a.levels) - 1 - i for a, i in zip(table.actuators, choice, strict=True))
+        pairs.add(tuple(sorted((k, index[mirror]))))
+    return sorted(pairs)
+
+
+def run_gait(sim: Simulation, pair: tuple[int, int], hold: float) -> Gait:
+    """Alternate the pair from the standing pose (no reset noise)."""
+    sim.seed(0)
+    sim.reset()
+    steps_per_hold = round(hold / sim.control_dt)
+    x0 = float(sim.data.qpos[sim._x])
+    upright, energy = 0, 0.0
+    n = round(DURATION / sim.control_dt)
+    for t in range(n):
+        step = sim.step(pair[(t // steps_per_hold) % 2])
+        upright += step.diagnostics["pelvis"][1] >= Z0
+        energy += float(step.diagnostics["work_abs"].sum())
+    return Gait(pair, hold, float(sim.data.qpos[sim._x]) - x0, upright / n, energy / 1000.0)
+
+
+def survey(name: str) -> list[Gait]:
+    """Every pair at every hold for one preset (state observations: nothing renders)."""
+    raw = read_raw(ROOT / "presets" / f"{name}.yaml")
+    raw["observation"] = {"type": "state"}
+    raw["control"] = {**raw.get("control", {}), "reset_noise": 0.0, "terminate_on_fall": False}
+    sim = Simulation(validate(raw, name))
+    try:
+        return [run_gait(sim, pair, hold) for pair in mirrored_pairs(sim) for hold in HOLDS]
+    finally:
+        sim.close()
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("presets", nargs="*", default=PRESETS)
+    parser.add_argument("--top", type=int, default=3)
+    args = parser.parse_args()
+    failed = []
+    for name in args.presets:
+        gaits = survey(name)
+        upright = sorted((g for g in gaits if g.upright >= UPRIGHT), key=lambda g: -g.distance)
+        print(f"{name}: {len(gaits)} gaits, {len(upright)} upright >= {UPRIGHT:.0%}")
+        for g in upright[: args.top]:
+            print(
+                f"  actions {g.pair[0]:2d}/{g.pair[1]:2d} held {g.hold:.2f} s: {g.distance:6.2f} m forward, "
+                f"upright {g.upright:4.0%}, energy {g.energy_kj:6.2f} kJ"
+            )
+        if not upright or upright[0].distance < 2.0:
+            failed.append(name)
+    if failed:
+        print("no upright gait moving 2 m forward in 10 s:", ", ".join(failed))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
