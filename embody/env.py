@@ -18,7 +18,7 @@ from torchrl.envs import EnvBase
 from embody.recipe import load
 from embody.sim import Simulation
 
-DIAGNOSTICS = {"joint_angles": 6, "foot_joint": 2, "foot_angle": 2, "pelvis": 3}
+DIAGNOSTICS = {"joint_angles": 6, "foot_joint": 2, "foot_angle": 2, "pelvis": 3, "damping_work": 2}
 
 
 class EmbodyEnv(EnvBase):

@@ -70,6 +70,7 @@ class Simulation:
         if obs.type == "pixels":
             self._renderer = mujoco.Renderer(m, obs.height, obs.width)
         self._power = np.zeros((self.substeps, m.nu))  # per substep, reused
+        self._damped = np.zeros((self.substeps, 2))  # dissipated power per substep: dof dampers, wire dampers
         self.t = 0
 
     @property
@@ -105,12 +106,16 @@ class Simulation:
         d.ctrl[:] = self.composed.actions.control(action)
         x0 = d.qpos[self._x]
         power = self._power
-        before = self.composed.before_substep
+        before, damped = self.composed.before_substep, self._damped
         for i in range(self.substeps):
             before(d)
+            # Power lost in the dampers at this substep's velocities: joint (servo viscosity, springs' dampers,
+            # cylinder friction) from the qvel the step starts from, wires from the forward pass inside mj_step.
+            damped[i, 0] = np.dot(m.dof_damping, np.square(d.qvel))
             mujoco.mj_step(m, d)
             # actuator_force/velocity come from the same forward pass, so F·v is the power of that substep.
             np.multiply(d.actuator_force, d.actuator_velocity, out=power[i])
+            damped[i, 1] = np.dot(m.tendon_damping, np.square(d.ten_velocity)) if m.ntendon else 0.0
         dt = m.opt.timestep
         work_abs, work_pos = np.abs(power).sum(0) * dt, np.maximum(power, 0.0).sum(0) * dt
         self.t += 1
@@ -128,6 +133,7 @@ class Simulation:
             "pelvis": np.array([x, height, float(d.qvel[self._vx])]),
             "work_abs": work_abs,
             "work_pos": work_pos,
+            "damping_work": damped.sum(0) * dt,  # [J] dissipated this step: joint and piston dampers, wires
             "contacts": self._contacts(),
         }
         return Step(

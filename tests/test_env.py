@@ -108,9 +108,13 @@ def test_slopes_start_standing_on_the_surface(angle: float) -> None:
     gaps = [mujoco.mj_geomDistance(m, d, g, m.geom("ground").id, 0.01, None) for g in sole]
     assert 0 <= min(gaps) < 1e-3
     assert max(gaps) < 1e-3  # flat on the slope: every sole capsule touches
+    # On a slope the standing pose preloads the ankle springs, which rock the feet on the stiff ground: look at
+    # the first substeps with foot contacts.
     for _ in range(20):
         mujoco.mj_step(m, d)
-    feet = [i for i in range(d.ncon) if {d.contact.geom1[i], d.contact.geom2[i]} & set(sole)]
+        feet = [i for i in range(d.ncon) if {d.contact.geom1[i], d.contact.geom2[i]} & set(sole)]
+        if feet:
+            break
     assert feet
     for i in feet:
         n = d.contact.frame[i][:3] * (1 if d.contact.geom1[i] == m.geom("ground").id else -1)

@@ -41,6 +41,45 @@ def energy_from_power(power: np.ndarray, dt: float) -> EpisodeEnergy:
 
 
 @dataclass(frozen=True)
+class DampingShare:
+    """Energy dissipated in the model's dampers over an episode, in kJ and as a share of the actuator work Σ|P|·dt.
+
+    `joint` is every joint damper (the servos' viscosity, the ankle and toe springs' dampers, the cylinders'
+    friction), `wire` the spring-wires' dampers. The torque model's energy depends on the servo damping
+    (docs/physics.md), so the energy figures show how much of the work these absorb.
+    """
+
+    joint_kj: float
+    wire_kj: float
+    joint_share: float
+    wire_share: float
+
+
+def damping_share(work_abs: np.ndarray, damping_work: np.ndarray) -> DampingShare:
+    """From per-step actuator work (T, n_act) and per-step damper work (T, 2: joints, wires), both in J."""
+    damped = np.asarray(damping_work, dtype=float).reshape(-1, 2).sum(0) / 1000.0
+    total = float(np.sum(work_abs)) / 1000.0
+    share = damped / total if total > 0 else np.full(2, np.nan)
+    return DampingShare(float(damped[0]), float(damped[1]), float(share[0]), float(share[1]))
+
+
+def damping_table_markdown(rows: Sequence[tuple[str, float, str, Sequence[DampingShare]]]) -> str:
+    """One line per run group (name, v_d, body, one DampingShare per run): mean kJ damped and mean share."""
+    lines = [
+        "| group | v_d (m/s) | body | runs | joint dampers (kJ) | wire dampers (kJ) | share of Σ\\|P\\|dt damped |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for group, speed, body, shares in sorted(rows, key=lambda r: (r[1], r[2], r[0])):
+        joint = mean_sd([s.joint_kj for s in shares])
+        wire = mean_sd([s.wire_kj for s in shares])
+        share = float(np.mean([s.joint_share + s.wire_share for s in shares])) if shares else float("nan")
+        lines.append(
+            f"| {group} | {speed:g} | {body} | {len(shares)} | {_pm(joint)} | {_pm(wire)} | {share:.0%} |"
+        )
+    return "\n".join(lines)
+
+
+@dataclass(frozen=True)
 class EnergyRow:
     """One line of the energy table: one run group (a body at a target speed), one value per run."""
 

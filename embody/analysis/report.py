@@ -246,6 +246,18 @@ def _energy(rep: _Report, groups: dict[str, list[Run]]) -> None:
     )
     if rows:
         rep.md.append(energy.energy_table_markdown(rows))
+    damped = []
+    for name, runs in groups.items():
+        eps = [e for run in runs for e in map(load_npz, run.eval_slopes().get(0, [])) if "damping_work" in e]
+        if eps:
+            shares = [energy.damping_share(e["work_abs"], e["damping_work"]) for e in eps]
+            damped.append((name, runs[0].speed, runs[0].body, shares))
+    if damped:
+        rep.md.append(
+            "\nHow much of that work the dampers absorb (level-ground eval episodes): the servo viscosity is a "
+            "modelling choice (docs/physics.md), and it sets most of the torque model's energy.\n"
+        )
+        rep.md.append(energy.damping_table_markdown(damped))
 
 
 def _slopes(rep: _Report, groups: dict[str, list[Run]]) -> None:
