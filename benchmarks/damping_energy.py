@@ -47,7 +47,9 @@ def main() -> int:
     parser.add_argument("--episodes", type=int, default=3)
     args = parser.parse_args()
     passive = episodes(read_raw(ROOT / "presets/passive_walk.yaml"), args.episodes)
-    print(f"passive_walk: {passive[0]:7.2f} kJ, damped in joints {passive[1]:4.0%}, in wires {passive[2]:4.0%}")
+    print(
+        f"passive_walk: {passive[0]:7.2f} kJ, damped in joints {passive[1]:4.0%}, in wires {passive[2]:4.0%}"
+    )
     for damping in (50.0, 100.0, 300.0, 600.0):
         raw = read_raw(ROOT / "presets/torque_walk.yaml")
         for joint in ("hip", "knee", "ankle"):

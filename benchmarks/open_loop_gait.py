@@ -13,8 +13,6 @@ import argparse
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from embody.recipe import read_raw, validate
 from embody.sim import Simulation
 

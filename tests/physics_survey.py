@@ -32,9 +32,13 @@ class Survey:
     """What the ground saw over all episodes of one preset."""
 
     weight: float  # body weight [N]
-    foot_penetration: list[float] = field(default_factory=list)  # deepest foot contact per substep in contact [m]
+    foot_penetration: list[float] = field(
+        default_factory=list
+    )  # deepest foot contact per substep in contact [m]
     peak_force: float = 0.0  # largest normal force of any one ground contact [N]
-    upright_non_foot: list[str] = field(default_factory=list)  # geoms other than feet touching, pelvis > 0.5 m
+    upright_non_foot: list[str] = field(
+        default_factory=list
+    )  # geoms other than feet touching, pelvis > 0.5 m
     warnings: int = 0
     finite: bool = True
 

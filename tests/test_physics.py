@@ -8,7 +8,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from conftest import PAPER_PRESETS, composed
+from conftest import composed
 
 
 def _standing(name: str) -> tuple[mujoco.MjModel, mujoco.MjData]:

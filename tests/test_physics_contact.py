@@ -82,7 +82,8 @@ def test_feet_sink_at_most_10_mm(name: str) -> None:
     "name",
     [
         pytest.param(
-            n, marks=pytest.mark.xfail(strict=True, reason="1-ms impact peaks of 26-65 x body weight, see docs")
+            n,
+            marks=pytest.mark.xfail(strict=True, reason="1-ms impact peaks of 26-65 x body weight, see docs"),
         )
         for n in ALL_PRESETS
     ],

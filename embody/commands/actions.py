@@ -22,10 +22,7 @@ def run(args: argparse.Namespace) -> int:
     rows = table.rows()
     header = list(rows[0])
     cells = [
-        [
-            f"{row[h]:g}" if h == "action" else f"{row[h]:g} ({by_column[h].describe(row[h])})"
-            for h in header
-        ]
+        [f"{row[h]:g}" if h == "action" else f"{row[h]:g} ({by_column[h].describe(row[h])})" for h in header]
         for row in rows
     ]
     widths = [max(len(h), *(len(r[i]) for r in cells)) for i, h in enumerate(header)]

@@ -67,7 +67,6 @@ class Slope:
             material="grid",
         )
 
-
     def calibrate(self, spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
         """Give every geom that can touch the ground the absolute contact law (see the module docstring)."""
         c = self.config
