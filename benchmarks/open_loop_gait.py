@@ -91,7 +91,9 @@ def main() -> int:
         gaits = survey(name)
         upright = sorted((g for g in gaits if g.upright >= UPRIGHT), key=lambda g: -g.distance)
         print(f"{name}: {len(gaits)} gaits, {len(upright)} upright >= {UPRIGHT:.0%}")
-        for g in upright[: args.top]:
+        # With no upright gait, show the most upright ones instead, so a falling body is visible as such.
+        shown = upright[: args.top] or sorted(gaits, key=lambda g: (-g.upright, -g.distance))[: args.top]
+        for g in shown:
             print(
                 f"  actions {g.pair[0]:2d}/{g.pair[1]:2d} held {g.hold:.2f} s: {g.distance:6.2f} m forward, "
                 f"upright {g.upright:4.0%}, energy {g.energy_kj:6.2f} kJ"
