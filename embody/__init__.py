@@ -19,6 +19,7 @@ _API = {
     "SIDES": "embody.components",
     "ComponentConfig": "embody.components",
     "Component": "embody.components",
+    "Actuator": "embody.components",
     "Body": "embody.components",
     "BodyParts": "embody.components",
     "Terrain": "embody.components",

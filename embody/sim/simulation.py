@@ -70,6 +70,7 @@ class Simulation:
         if obs.type == "pixels":
             self._renderer = mujoco.Renderer(m, obs.height, obs.width)
         self._power = np.zeros((self.substeps, m.nu))  # per substep, reused
+        self._damped = np.zeros((self.substeps, 2))  # dissipated power per substep: dof dampers, wire dampers
         self.t = 0
 
     @property
@@ -88,7 +89,8 @@ class Simulation:
         """The length of each diagnostic vector of a step (the per-actuator work and foot contacts included)."""
         n_angles = len(SIDES) * len(self.parts.angles)
         return {"joint_angles": self._angles.size, "angles": n_angles, "root": 3,
-                "work_abs": self.model.nu, "work_pos": self.model.nu, "contacts": len(SIDES)}  # fmt: skip
+                "work_abs": self.model.nu, "work_pos": self.model.nu, "damping_work": 2,
+                "contacts": len(SIDES)}  # fmt: skip
 
     def seed(self, seed: int | None) -> None:
         """Seed the reset noise."""
@@ -113,10 +115,16 @@ class Simulation:
         d.ctrl[:] = self.composed.actions.control(action)
         x0 = d.qpos[self._x]
         power = self._power
+        before, damped = self.composed.before_substep, self._damped
         for i in range(self.substeps):
+            before(d)
+            # Power lost in the dampers at this substep's velocities: joint (servo viscosity, springs' dampers,
+            # cylinder friction) from the qvel the step starts from, wires from the forward pass inside mj_step.
+            damped[i, 0] = np.dot(m.dof_damping, np.square(d.qvel))
             mujoco.mj_step(m, d)
             # actuator_force/velocity come from the same forward pass, so F·v is the power of that substep.
             np.multiply(d.actuator_force, d.actuator_velocity, out=power[i])
+            damped[i, 1] = np.dot(m.tendon_damping, np.square(d.ten_velocity)) if m.ntendon else 0.0
         dt = m.opt.timestep
         work_abs, work_pos = np.abs(power).sum(0) * dt, np.maximum(power, 0.0).sum(0) * dt
         self.t += 1
@@ -132,6 +140,7 @@ class Simulation:
             "root": np.array([x, height, float(d.qvel[self._vx])]),
             "work_abs": work_abs,
             "work_pos": work_pos,
+            "damping_work": damped.sum(0) * dt,  # [J] dissipated this step: joint and piston dampers, wires
             "contacts": self._contacts(),
         }
         return Step(
@@ -151,7 +160,10 @@ class Simulation:
             0.0,
             self.composed.terrain.height(x) + self.parts.standing_height,
         )
-        mujoco.mj_kinematics(self.model, self.data)  # place the camera; only rendering needs it
+        # mj_kinematics brings the bodies (mj_step leaves them one substep behind) and the rig to this qpos;
+        # camera poses are only updated by mj_camlight.
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_camlight(self.model, self.data)
 
     def _check_physics(self) -> None:
         d = self.data

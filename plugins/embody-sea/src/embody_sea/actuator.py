@@ -51,7 +51,7 @@ class SeriesElasticConfig(embody.ActuatorConfig):
     levels: list[float] = Field([24.0, 18.0, -18.0, -24.0], min_length=1)
 
 
-class SeriesElastic(embody.Component):
+class SeriesElastic(embody.Actuator):
     """Adds a rotor with its spring joint, a motor tendon and its actuator per side."""
 
     def __init__(self, name: str, config: SeriesElasticConfig) -> None:
@@ -64,6 +64,10 @@ class SeriesElastic(embody.Component):
     def motor_tendon(self, side: str) -> str:
         """The motor's tendon θ_m = θ_j + δ (rotor angle against the parent) of one side."""
         return f"{self.name}_motor_{side}"
+
+    def describe(self, level: float) -> str:
+        """A motor torque towards the joint's positive or negative angle, in the body's own convention."""
+        return "off" if level == 0 else f"motor toward {'+' if level > 0 else '−'}{self.config.mount}"
 
     def build(self, ctx: embody.BuildContext) -> list[str]:
         """Add rotors, springs and motors on both sides; return the actuator names, right side first."""
