@@ -37,6 +37,8 @@ class Mounts:
     """Named attachment points of a body, per side: mount name -> MjSpec element name."""
 
     sides: dict[str, dict[str, str]] = field(default_factory=dict)
+    # Joint mount -> (what a positive angle is, what a negative one is), e.g. "knee": ("flexion", "extension").
+    directions: dict[str, tuple[str, str]] = field(default_factory=dict)
 
     def names(self) -> list[str]:
         """The mount names every side has."""
@@ -88,6 +90,12 @@ class Component:
     def after_compile(self, spec: mujoco.MjSpec, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Called once with the compiled model at the standing pose; edits to `spec` apply to the final model."""
 
+    def bind(self, model: mujoco.MjModel) -> None:
+        """Called once with the final compiled model, e.g. to look up the ids a step hook needs."""
+
+    def before_substep(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Called before every physics substep (only when overridden); keep it cheap."""
+
     def on_reset(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Called at the start of every episode, after the standing pose is set and before it is observed."""
 
@@ -103,6 +111,18 @@ class Body(Component):
         """Set the joint angles of standing on ground of `slope` radians (positive ascends) into `qpos`.
 
         The root's height is set afterwards, so that the feet just touch the ground."""
+
+
+class Actuator(Component):
+    """An actuator adds one MuJoCo actuator per side at its mounts and says what each of its levels does."""
+
+    def build(self, ctx: BuildContext) -> list[str]:
+        """Add the actuators; return their names, right side first."""
+        raise NotImplementedError
+
+    def describe(self, level: float) -> str:
+        """What `level` does, in words, for the action table (e.g. 'knee extension')."""
+        return "push" if level > 0 else "pull" if level < 0 else "off"
 
 
 class Terrain(Component):

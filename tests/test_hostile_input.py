@@ -18,18 +18,18 @@ import torch
 from conftest import PRESETS
 from synthetic_runs import make_run
 
-from embody.checkpoint import checkpoint_dirs, load_checkpoint, save_checkpoint
 from embody.cli import main
 from embody.errors import RunError
-from embody.replay import Replay
+from embody.training.checkpoint import checkpoint_dirs, load_checkpoint, save_checkpoint
+from embody.training.replay import Replay
 
 # A real run, as small as it gets: state observations, 25-step episodes, checkpoints at steps 75 and 100.
 TINY_RUN = [
     "--size", "tiny", "--steps", "100", "--no-progress", "--set", "observation={type: state}",
-    "--set", "control.episode_steps=25", "--set", "train.prefill_episodes=2", "--set", "train.train_every=10",
+    "--set", "control.episode_steps=25", "--set", "train.prefill_episodes=2", "--set", "train.train_ratio=4",
     "--set", "train.checkpoint_every=60", "--set", "train.eval_every=0", "--set", "train.log_every=50",
     "--set", "agent.batch_size=4", "--set", "agent.batch_length=10", "--set", "train.torch_threads=1",
-    "--set", "train.replay_capacity=1000",
+    "--set", "train.replay_capacity=1000", "--set", "agent.compile=false",
 ]  # fmt: skip
 
 
@@ -219,8 +219,8 @@ def test_metrics_with_a_bad_row_is_one_error_naming_it(
     ("damage", "expected"),
     [
         (
-            lambda p: np.savez(p, **{**dict(np.load(p)), "pelvis": np.zeros((10, 2))}),
-            "'pelvis' has shape (10, 2)",
+            lambda p: np.savez(p, **{**dict(np.load(p)), "root": np.zeros((10, 2))}),
+            "'root' has shape (10, 2)",
         ),
         (lambda p: np.savez(p, **{**dict(np.load(p)), "reward": np.zeros(7)}), "'reward' has 7 steps"),
         (
@@ -229,7 +229,7 @@ def test_metrics_with_a_bad_row_is_one_error_naming_it(
         ),
         (lambda p: p.write_bytes(p.read_bytes()[:200]), "unreadable npz"),
     ],
-    ids=["pelvis-columns", "steps-differ", "contacts-1d", "truncated"],
+    ids=["root-columns", "steps-differ", "contacts-1d", "truncated"],
 )
 def test_an_npz_of_the_wrong_shape_is_one_error_naming_it(
     synthetic: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], damage, expected: str

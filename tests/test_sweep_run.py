@@ -23,12 +23,12 @@ from conftest import PRESETS, ROOT
 from embody import runlock
 from embody.cli import main
 from embody.rundir import RunDir
-from embody.sweep.local import GpuPool
+from embody.sweep.local import GpuPool, visible_gpus
 
 TINY = [
-    "observation={type: state}", "control.episode_steps=50", "train.prefill_episodes=1", "train.train_every=10",
+    "observation={type: state}", "control.episode_steps=50", "train.prefill_episodes=1", "train.train_ratio=4",
     "train.checkpoint_every=50", "train.eval_every=0", "train.log_every=50", "agent.batch_size=4",
-    "agent.batch_length=10", "train.torch_threads=1", "train.replay_capacity=2000",
+    "agent.batch_length=10", "train.torch_threads=1", "train.replay_capacity=2000", "agent.compile=false",
 ]  # fmt: skip
 ENV = {**os.environ, "PYTHONPATH": str(ROOT), "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
 
@@ -101,7 +101,40 @@ def test_local_runs_two_at_once_finishes_all_and_a_rerun_starts_nothing(
     assert "4 finished, 0 running, 0 failed, 0 pending of 4 jobs" in table
 
 
-def test_gpus_go_to_the_least_loaded() -> None:
+def test_two_sweeps_over_the_same_run_train_it_once(tmp_path: Path) -> None:
+    sweep, out = _sweep_file(tmp_path, [0]), tmp_path / "runs"
+    argv = [
+        sys.executable,
+        "-m",
+        "embody",
+        "sweep",
+        str(sweep),
+        "--out",
+        str(out),
+        "--size",
+        "tiny",
+        "--steps",
+        "50",
+    ]
+    sweeps = [subprocess.Popen(argv, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+              for _ in range(2)]  # fmt: skip
+    printed = [p.communicate(timeout=180)[0] for p in sweeps]
+    assert [p.returncode for p in sweeps] == [0, 0], printed
+    run = out / "passive_walk" / "seed0"
+    codes = sorted(a["rc"] for a in _attempts(run))
+    assert codes.count(0) == 1 and set(codes) <= {0, 2}, codes  # trained once; any other start exited 2
+    assert [int(r["episode"]) for r in _rows(run)] == [0]
+    other = ("left to another process", "finished by another process", "running as PID", "finished, skipped")
+    assert sum(any(o in p for o in other) for p in printed) == 1, (
+        printed
+    )  # one sweep left the run to the other
+
+
+def test_gpus_go_to_the_least_loaded(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("CUDA_VISIBLE_DEVICES", "2,3")
+    assert visible_gpus() == ["2", "3"]  # the sweep's own share of the GPUs is what it shares out
+    monkeypatch.setenv("CUDA_VISIBLE_DEVICES", "")
+    assert visible_gpus() == []
     pool = GpuPool(["0", "1"])
     with pool.take() as a, pool.take() as b:
         assert {a["CUDA_VISIBLE_DEVICES"], b["CUDA_VISIBLE_DEVICES"]} == {"0", "1"}
@@ -170,6 +203,8 @@ def test_slurm_batch_script_takes_flags_over_the_sweep_files_section(
         assert f"#SBATCH {line}\n" in script, line
     assert "job 4242" in capsys.readouterr().out
     assert not (out / "passive_walk" / "seed0").exists()  # nothing ran: the fake sbatch only kept the script
+    assert main(["sweep", str(sweep), "--out", str(out), "--executor", "slurm", "--gpus-per-job", "0.5"]) == 2
+    assert "SLURM gives whole GPUs" in capsys.readouterr().err
 
 
 def _wait(condition, proc: subprocess.Popen, what: str, timeout: float = 120) -> None:
@@ -187,11 +222,11 @@ def _checkpoint_step(run: RunDir) -> int:
 def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    sweep, out = _sweep_file(tmp_path, [0], grid={"train.steps": [100, 600]}), tmp_path / "runs"
+    sweep, out = _sweep_file(tmp_path, [0], grid={"train.steps": [50, 300]}), tmp_path / "runs"
     argv = ["sweep", str(sweep), "--out", str(out), "--size", "tiny", "--jobs", "2", "--retries", "1"]
     short, long = (
-        RunDir(out / "passive_walk_steps100" / "seed0"),
-        RunDir(out / "passive_walk_steps600" / "seed0"),
+        RunDir(out / "passive_walk_steps50" / "seed0"),
+        RunDir(out / "passive_walk_steps300" / "seed0"),
     )
     proc = subprocess.Popen([sys.executable, "-m", "embody", *argv], env=ENV, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)  # fmt: skip
@@ -205,16 +240,16 @@ def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
             first_episode = long.episode(0).stat().st_mtime_ns  # a fresh start would delete and rewrite it
         os.kill(killed[-1][0], signal.SIGKILL)  # the job's own `embody run`, named by its lock
     killed_pids = [pid for pid, _ in killed]
-    assert killed[-1][1] < 600
+    assert killed[-1][1] < 300
     printed = proc.communicate(timeout=120)[0]
-    assert proc.returncode == 2 and "passive_walk_steps600/seed0: FAILED, exit -9 after 2 attempts" in printed
+    assert proc.returncode == 2 and "passive_walk_steps300/seed0: FAILED, exit -9 after 2 attempts" in printed
     assert short.is_finished() and not long.is_finished() and long.lock.exists()  # a stale lock is left
     assert [a["pid"] for a in _attempts(long.path)] == killed_pids
 
     assert main([*argv, "--status"]) == 0
     table = capsys.readouterr().out
-    assert " failed " in next(r for r in table.splitlines() if r.startswith("passive_walk_steps600/"))
-    assert " finished " in next(r for r in table.splitlines() if r.startswith("passive_walk_steps100/"))
+    assert " failed " in next(r for r in table.splitlines() if r.startswith("passive_walk_steps300/"))
+    assert " finished " in next(r for r in table.splitlines() if r.startswith("passive_walk_steps50/"))
 
     kept = {p: p.stat().st_mtime_ns for p in (short.done, short.metrics, long.meta)}
     short_attempts = _attempts(short.path)
@@ -225,7 +260,7 @@ def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
     assert long.episode(0).stat().st_mtime_ns == first_episode
     assert {p: p.stat().st_mtime_ns for p in kept} == kept and _attempts(short.path) == short_attempts
     rows = _rows(long.path)
-    assert [int(r["episode"]) for r in rows] == list(range(len(rows))) and int(rows[-1]["env_step"]) == 600
+    assert [int(r["episode"]) for r in rows] == list(range(len(rows))) and int(rows[-1]["env_step"]) == 300
     assert [a["rc"] for a in _attempts(long.path)] == [-9, -9, 0]
 
 
@@ -266,6 +301,19 @@ def test_embody_run_takes_over_a_stale_lock(tmp_path: Path) -> None:
                             text=True, timeout=120)  # fmt: skip
     assert result.returncode == 0, result.stderr[-2000:]
     assert run.is_finished() and not run.lock.exists()
+
+
+def test_sigterm_saves_a_checkpoint_and_frees_the_lock(tmp_path: Path) -> None:
+    run = RunDir(tmp_path / "passive_walk" / "seed0")
+    proc = subprocess.Popen([*RUN, "--out", str(tmp_path), "--steps", "5000"], env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)  # fmt: skip
+    _wait(lambda: (run.checkpoints / "latest").exists(), proc, "checkpoint")
+    periodic = (run.checkpoints / "latest").read_text()
+    proc.send_signal(signal.SIGTERM)  # what scancel and a SLURM preemption send
+    printed = proc.communicate(timeout=60)[0]
+    assert proc.returncode == 130 and "interrupted: checkpoint saved" in printed, printed[-2000:]
+    assert (run.checkpoints / "latest").read_text() != periodic  # a checkpoint written on the way out
+    assert not run.lock.exists() and not run.is_finished()
 
 
 def test_lock_unit_rules(tmp_path: Path) -> None:

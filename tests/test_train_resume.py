@@ -14,19 +14,20 @@ import numpy as np
 import pytest
 import torch
 
-from embody.checkpoint import saved_replay_capacity
 from embody.errors import UserError
-from embody.replay import Replay
+from embody.training.checkpoint import saved_replay_capacity
+from embody.training.replay import Replay
 
 SCRIPT = """
 import sys, torch
 torch.set_num_threads(1)
 from torchrl.envs import GymEnv
 from embody.agents.dreamerv2 import DreamerV2Config
-from embody.train import TrainConfig, train
+from embody.training.config import TrainConfig
+from embody.training.loop import train
 agent = DreamerV2Config(size="tiny", deter=32, hidden=32, stoch=4, classes=4, mlp_units=32, batch_size=4,
-                        batch_length=10, horizon=3, train_every=10, precision="fp32")
-cfg = TrainConfig(steps=int(sys.argv[2]), prefill_episodes=3, eval_every=200, eval_episodes=1,
+                        batch_length=10, horizon=3, precision="fp32", compile=False)
+cfg = TrainConfig(steps=int(sys.argv[2]), prefill_episodes=3, train_ratio=4, eval_every=200, eval_episodes=1,
                   checkpoint_every=int(sys.argv[3]), log_every=100, replay_capacity=5000, seed=1)
 train(lambda: GymEnv("CartPole-v1"), agent, cfg, sys.argv[1], progress=False)
 """
@@ -61,6 +62,7 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
     run_dir = tmp_path / "runs" / "cartpole" / "seed1"
     proc = _start(tmp_path, run_dir, steps=700, every=150)
     _wait_for(run_dir / "checkpoints" / "latest", proc)
+    time.sleep(0.3)  # into the next episode, whose rows are in the replay but not in the checkpoint
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     saved = tmp_path / "saved_checkpoint"
@@ -95,6 +97,18 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
     for key in ("observation", "action", "reward", "is_first", "is_terminal"):
         assert torch.equal(old[key], new[key]), key
     assert after.count == steps[-1] + len(rows)  # one row per step plus the reset row of each episode
+    assert bool(after.buffer.storage[n]["is_first"])  # the half-run episode's rows are gone; a new one starts
+
+    # Up to the checkpoint, the replay is exactly what an uninterrupted run of the same recipe holds.
+    reference = tmp_path / "reference" / "seed1"
+    whole = subprocess.run([sys.executable, str(tmp_path / "train_cartpole.py"), str(reference), "700", "150"],
+                           capture_output=True, timeout=600)  # fmt: skip
+    assert whole.returncode == 0, whole.stderr.decode()[-3000:]
+    uninterrupted = Replay(capacity, "observation", 2, 10)
+    uninterrupted.loads(_latest(reference) / "replay")
+    ref = uninterrupted.buffer.storage[:n]
+    for key in ("observation", "action", "reward", "is_first", "is_terminal"):
+        assert torch.equal(ref[key], old[key]), key
 
     for name in ("recipe.resolved.yaml", "meta.json", "learning_curve.png", "eval.csv"):
         assert (run_dir / name).exists(), name
@@ -118,7 +132,8 @@ def test_ctrl_c_saves_a_checkpoint(tmp_path: Path) -> None:
 
 def test_finished_run_is_not_overwritten_without_force(tmp_path: Path) -> None:
     from embody.agents.dreamerv2 import DreamerV2Config
-    from embody.train import TrainConfig, train
+    from embody.training.config import TrainConfig
+    from embody.training.loop import train
 
     (tmp_path / "DONE").write_text("{}")
     with pytest.raises(UserError, match="--force"):

@@ -16,6 +16,7 @@ class Agent:
     """
 
     capabilities: frozenset[str] = frozenset()
+    sequence_shape: tuple[int, int] | None = None  # (batch size, sequence length) of `update` batches; None: no learning
 
     def reset(self) -> None:
         """Start a new episode (clear any recurrent state)."""
@@ -24,8 +25,9 @@ class Agent:
         """A one-hot action for one observation."""
         raise NotImplementedError
 
-    def update(self, batch: Any) -> dict[str, float]:
-        """One learning step on a replayed batch; returns its metrics."""
+    def update(self, batch: Any) -> dict[str, Any]:
+        """One learning step on a replayed (B, T) batch; returns its metrics as numbers or 0-d tensors (the
+        loop sums them where they are and reads them once per log interval, so no update waits on the host)."""
         raise NotImplementedError
 
     def state_dict(self) -> dict[str, Any]:

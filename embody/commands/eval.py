@@ -26,9 +26,9 @@ def run(args: argparse.Namespace) -> int:
     """Check the run dir and the slopes, then evaluate."""
     import math
 
-    from embody.checkpoint import latest_checkpoint
     from embody.evaluate import evaluate
     from embody.rundir import open_run
+    from embody.training.checkpoint import latest_checkpoint
 
     run_dir = open_run(args.run_dir)
     if latest_checkpoint(run_dir.checkpoints) is None:

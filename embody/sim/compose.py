@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
@@ -34,6 +34,13 @@ class Composed:
     terrain: Terrain
     parts: BodyParts
     components: list[Component] = field(default_factory=list)
+    # Called with (model, data) before every physics substep, e.g. to switch a slack wire's damping off.
+    substep_hooks: list[Callable[[mujoco.MjModel, mujoco.MjData], None]] = field(default_factory=list)
+
+    def before_substep(self, data: mujoco.MjData) -> None:
+        """Run the components' per-substep hooks; whoever steps the model calls this before each mj_step."""
+        for hook in self.substep_hooks:
+            hook(self.model, data)
 
 
 def _scene(spec: mujoco.MjSpec, physics_dt: float) -> None:
@@ -181,8 +188,16 @@ def build(recipe: BaseModel) -> Composed:
     spec.add_key(name="stand", qpos=stand.tolist())
     model = _compile(spec)
     levels = [
-        ActuatorLevels(name, tuple(cfg.levels), tuple(model.actuator(n).id for n in names))
-        for name, cfg, _, names in built.actuators
+        ActuatorLevels(
+            name,
+            tuple(cfg.levels),
+            tuple(model.actuator(n).id for n in names),
+            tuple(component.describe(v) for v in cfg.levels),
+        )
+        for name, cfg, component, names in built.actuators
     ]
     actions = ActionTable(levels, model.nu)
-    return Composed(spec, model, actions, built.rewards, built.terrain, built.parts, components)
+    for component in components:
+        component.bind(model)
+    hooks = [c.before_substep for c in components if type(c).before_substep is not Component.before_substep]
+    return Composed(spec, model, actions, built.rewards, built.terrain, built.parts, components, hooks)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from embody.rundir import RunDir
+from embody.runlock import IN_USE
 from embody.sweep.grid import Job
 
 # Exit codes that a retry cannot change: 2 is a user error (a bad recipe, or a run dir in use), 130 Ctrl-C.
@@ -40,6 +42,11 @@ class Outcome:
         """Whether the run finished."""
         return self.returncode == 0
 
+    @property
+    def in_use(self) -> bool:
+        """Whether `embody run` found another process training this run (another sweep has the job)."""
+        return self.returncode == 2 and IN_USE in self.message
+
 
 def job_env(threads: int, **extra: str) -> dict[str, str]:
     """The environment a job adds to its worker's: CPU threads, what `embody` needs from here, and `extra`."""
@@ -51,6 +58,13 @@ def job_env(threads: int, **extra: str) -> dict[str, str]:
 def command(job: Job, extra: list[str]) -> list[str]:
     """The process a job runs: this Python's `embody run` with the job's arguments."""
     return [sys.executable, "-m", "embody", *job.argv(extra)]
+
+
+def _signal_name(number: int) -> str:
+    try:
+        return signal.Signals(number).name
+    except ValueError:
+        return f"signal {number}"
 
 
 def _last_line(path: Path) -> str:
@@ -86,5 +100,7 @@ def run_job(job: Job, out: str, extra: list[str], env: dict[str, str], retries: 
             f.write(json.dumps(record) + "\n")
         if rc in FINAL:
             break
-    message = "" if rc == 0 else _last_line(run.log)
+    message = "" if rc == 0 else f"killed by {_signal_name(-rc)}" if rc < 0 else _last_line(run.log)
+    if rc == 2 and run.is_finished() and IN_USE not in message:
+        rc, message = 0, "finished by another process"  # e.g. a second sweep, between our check and our start
     return Outcome(job.label, rc, attempt, host, run.log, message)

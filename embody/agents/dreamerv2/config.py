@@ -1,4 +1,11 @@
-"""DreamerV2 hyperparameters: the published Atari (discrete-action) defaults, scaled by a named size preset.
+"""DreamerV2 hyperparameters, scaled by a named size preset.
+
+The world model's KL term is DreamerV2's DMC pairing (scale 1.0 with 1 free nat), the published choice for
+continuous physics seen through a camera, which is what the paper's robots are; Atari's pairing is scale 0.1
+with no free nats. Mixing the two (0.1 with 1 free nat) leaves the prior with an effective weight of 0.08 and
+no gradient whenever the batch's KL is under 1 nat. The actor is Atari's (REINFORCE gradients and entropy
+1e-3, since the actions are discrete), as are the discount head's loss scale (DMC tasks never terminate, so
+DMC has no discount head) and the learning rates.
 
 Every field can be overridden from a recipe's ``agent:`` section. Size-dependent fields default to ``None``
 and are filled from ``SIZES[size]`` unless the recipe sets them explicitly.
@@ -12,11 +19,35 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 SIZES: dict[str, dict[str, int]] = {
     # tiny: for tests and the CPU quick-start; small enough for ~0.1 s updates on 2 cores.
-    "tiny": {"deter": 128, "hidden": 128, "stoch": 16, "classes": 16, "cnn_depth": 16, "mlp_units": 128, "mlp_layers": 2},
+    "tiny": {
+        "deter": 128,
+        "hidden": 128,
+        "stoch": 16,
+        "classes": 16,
+        "cnn_depth": 16,
+        "mlp_units": 128,
+        "mlp_layers": 2,
+    },
     # dmc: DreamerV2's DMC-vision sizes.
-    "dmc": {"deter": 200, "hidden": 200, "stoch": 32, "classes": 32, "cnn_depth": 48, "mlp_units": 400, "mlp_layers": 4},
+    "dmc": {
+        "deter": 200,
+        "hidden": 200,
+        "stoch": 32,
+        "classes": 32,
+        "cnn_depth": 48,
+        "mlp_units": 400,
+        "mlp_layers": 4,
+    },
     # paper: the full discrete-action (Atari) DreamerV2 sizes.
-    "paper": {"deter": 600, "hidden": 600, "stoch": 32, "classes": 32, "cnn_depth": 48, "mlp_units": 400, "mlp_layers": 4},
+    "paper": {
+        "deter": 600,
+        "hidden": 600,
+        "stoch": 32,
+        "classes": 32,
+        "cnn_depth": 48,
+        "mlp_units": 400,
+        "mlp_layers": 4,
+    },
 }
 
 
@@ -39,8 +70,8 @@ class DreamerV2Config(BaseModel):
 
     # World model loss.
     kl_balance: float = Field(0.8, ge=0, le=1)
-    kl_free: float = Field(1.0, ge=0)  # nats, applied to the KL summed over the categoricals
-    kl_scale: float = Field(0.1, ge=0)
+    kl_free: float = Field(1.0, ge=0)  # nats, applied to the KL summed over the categoricals (DMC)
+    kl_scale: float = Field(1.0, ge=0)  # DMC (Atari: 0.1, with no free nats)
     reward_scale: float = Field(1.0, ge=0)
     discount_scale: float = Field(5.0, ge=0)  # DreamerV2 Atari loss scale of the discount head
     image_scale: float = Field(1.0, ge=0)
@@ -50,7 +81,6 @@ class DreamerV2Config(BaseModel):
     discount_lambda: float = Field(0.95, ge=0, le=1)
     horizon: int = Field(15, gt=0, le=1000)
     actor_entropy: float = Field(1e-3, ge=0)
-    actor_grad: Literal["reinforce"] = "reinforce"
     slow_critic_update: int = Field(100, gt=0)  # copy the critic into the slow target every N updates
 
     # Optimisation.
@@ -62,9 +92,12 @@ class DreamerV2Config(BaseModel):
     weight_decay: float = Field(1e-6, ge=0)
     batch_size: int = Field(16, gt=0, le=4096)
     batch_length: int = Field(50, ge=2, le=1000)
-    train_every: int = Field(5, gt=0)  # one update every N env steps
 
     precision: Literal["bf16", "fp32"] = "bf16"
+    # Speed: torch.compile the RSSM observe step and the imagination step (cached by inductor on disk), and
+    # run the heads that read the same features as one stack. Both change speed only, not the function.
+    compile: bool = True
+    fused_heads: bool = True
 
     @model_validator(mode="after")
     def _fill_size(self) -> DreamerV2Config:
