@@ -63,7 +63,7 @@ BUGS = [
     Bug(
         "truncation_is_terminal",
         "an episode that ends by the time limit is recorded as terminal (is_terminal on truncation)",
-        "embody/episode.py",
+        "embody/training/episode.py",
         'ep.terminated = bool(nxt.get("terminated", nxt["done"]).any())',
         'ep.terminated = bool(nxt["done"].any())',
         ("tests/test_wiring_learner.py", "tests/test_train_replay.py"),
@@ -71,7 +71,7 @@ BUGS = [
     Bug(
         "resume_skips_agent",
         "a resume restores the replay, counters and RNG but not the agent's weights and optimisers",
-        "embody/checkpoint.py",
+        "embody/training/checkpoint.py",
         '            agent.load_state_dict(state["agent"])\n            try:',
         "            try:",
         ("tests/test_wiring_learner.py", "tests/test_hostile_input.py"),

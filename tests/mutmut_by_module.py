@@ -27,14 +27,18 @@ ROOT = Path(__file__).resolve().parents[1]
 MODULES = {
     "embody/rewards/*": ["tests/test_rewards.py", "tests/test_wiring_reward.py"],
     "embody/sim/action_table.py": ["tests/test_actions.py", "tests/test_wiring_actions.py"],
-    "embody/episode.py": ["tests/test_wiring_learner.py"],
-    "embody/replay.py": ["tests/test_train_replay.py", "tests/test_wiring_learner.py"],
+    "embody/training/episode.py": ["tests/test_wiring_learner.py"],
+    "embody/training/replay.py": ["tests/test_train_replay.py", "tests/test_wiring_learner.py"],
     "embody/analysis/energy.py": ["tests/test_analysis_energy.py"],
     "embody/agents/dreamerv2/behavior.py": ["tests/test_wiring_learner.py", "tests/test_dreamer_model.py"],
     "embody/agents/dreamerv2/world_model.py": ["tests/test_wiring_learner.py", "tests/test_dreamer_model.py"],
-    "embody/sim/simulation.py": ["tests/test_wiring_reward.py", "tests/test_wiring_envs.py", "tests/test_env.py"],
+    "embody/sim/simulation.py": [
+        "tests/test_wiring_reward.py",
+        "tests/test_wiring_envs.py",
+        "tests/test_env.py",
+    ],
     "embody/analysis/gait.py": ["tests/test_analysis_gait.py"],
-    "embody/checkpoint.py": ["tests/test_wiring_learner.py"],
+    "embody/training/checkpoint.py": ["tests/test_wiring_learner.py"],
 }
 STATUS = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|segfault|check was interrupted"
                     r" by user|not checked|caught by type check)\s*$")  # fmt: skip
@@ -101,7 +105,9 @@ def run_module(work: Path, module: str) -> dict:
 
 def main() -> int:
     """Run the named modules (default: all, in order) and write results.json."""
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("modules", nargs="*", help=f"some of: {', '.join(MODULES)} (default: all)")
     parser.add_argument("--work", type=Path, default=Path("/tmp/embody-mutmut"))
     args = parser.parse_args()

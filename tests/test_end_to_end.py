@@ -98,6 +98,9 @@ def test_metrics_energy_is_the_work_mujoco_did_in_that_episode(runs: dict[str, P
     for a in first["action"]:
         d.ctrl[:] = sim.composed.actions.control(int(a))
         for _ in range(substeps):
+            sim.composed.before_substep(
+                d
+            )  # the components' physics hooks (slack wires), as the simulation runs them
             v = d.qvel[dofs].copy()
             mujoco.mj_step(m, d)  # its forward pass, at velocity v, computed qfrc_actuator
             power = d.qfrc_actuator[dofs] * v

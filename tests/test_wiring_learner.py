@@ -22,10 +22,10 @@ from torch import nn
 
 from embody.agents.dreamerv2.behavior import Behavior
 from embody.agents.dreamerv2.world_model import WorldModel, sample_straight_through
-from embody.checkpoint import load_checkpoint, save_checkpoint
 from embody.envs.torchrl import make_env
-from embody.episode import run_episode
-from embody.replay import Replay
+from embody.training.checkpoint import load_checkpoint, save_checkpoint
+from embody.training.episode import Episode, play
+from embody.training.replay import Replay
 
 STATE = "observation={type: state}"
 
@@ -43,11 +43,19 @@ class Always:
         return self.onehot
 
 
-def _episode(name: str, *overrides: str):
+class Played(SimpleNamespace):
+    """An episode and the replay rows ``play`` yielded for it, stacked as ``Replay.add`` takes them."""
+
+    def replay_rows(self) -> list[torch.Tensor]:
+        return [torch.cat(column) for column in zip(*(row.batch() for row in self.rows), strict=True)]
+
+
+def _episode(name: str, *overrides: str) -> Played:
     env = make_env(preset(name, STATE, "control.reset_noise=0", *overrides), seed=0)
-    ep = run_episode(env, Always(24), "observation")
+    ep = Episode()
+    rows = list(play(env, Always(24), "observation", ep))
     env.close()
-    return ep
+    return Played(ep=ep, rows=rows, length=ep.length, rewards=ep.rewards, obs=ep.obs)
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +97,7 @@ def test_discount_target_is_one_minus_terminal(fell, timed_out) -> None:
             last.weight.zero_()
             last.bias.fill_(logit)  # the discount head now says logit for every state
         replay = Replay(ep.length + 1, "observation", 24, slice_len=ep.length + 1)
-        replay.add_episode(*ep.replay_rows())
+        replay.add(*ep.replay_rows())
         batch = replay.sample(2)
         assert batch["is_terminal"].sum().item() == 2 * n_terminal
         _, _, metrics = wm.loss(batch)
@@ -163,7 +171,7 @@ def _fixed_batch() -> TensorDict:
 def test_world_model_loss_gives_the_prior_08_and_the_posterior_02_of_the_kl(heads: str) -> None:
     scales = {} if heads == "full" else {"image_scale": 0.0, "reward_scale": 0.0, "discount_scale": 0.0}
     torch.manual_seed(0)
-    wm = WorldModel(config(kl_balance=0.8, kl_free=0.0, **scales), "observation", (5,), 24)
+    wm = WorldModel(config(kl_balance=0.8, kl_free=0.0, kl_scale=0.5, **scales), "observation", (5,), 24)
     priors, posts = _captured_logits(wm)
     batch = _fixed_batch()
     loss, _, _ = wm.loss(batch)
@@ -175,7 +183,7 @@ def test_world_model_loss_gives_the_prior_08_and_the_posterior_02_of_the_kl(head
     post = torch.stack([p.detach() for p in posts], 1).reshape(B, T, S, K).numpy().astype(np.float64)
     post_grad = torch.stack([p.grad for p in posts], 1).reshape(B, T, S, K).numpy()
     d_prior, d_post = _kl_grads(post, prior)
-    kl_scale, n = 0.1, B * T  # DreamerV2's kl scale; the KL is a mean over the B·T rows
+    kl_scale, n = 0.5, B * T  # as configured above; the KL is a mean over the B·T rows
     # The prior's logits feed nothing but the KL, so even under the full loss their gradient is the balance's.
     np.testing.assert_allclose(prior_grad, kl_scale * 0.8 * d_prior / n, rtol=1e-3, atol=1e-9)
     if (
@@ -225,7 +233,9 @@ def _lambda_returns(r: list[float], c: list[float], v: list[float], gamma: float
 
 def test_behaviour_loss_targets_advantages_and_weights() -> None:
     H, N = 4, 2
-    cfg = config(horizon=H)
+    cfg = config(
+        horizon=H, fused_heads=False
+    )  # hand-made heads below; the fused stack is tested against these
     beh = Behavior(cfg, 3)
     # State t of trajectory n: columns (reward on arrival, discount probability, slow value, critic value).
     r = [[0.0, 1.0, 0.5, -0.5, 2.0], [0.0, -1.0, 0.0, 1.0, 1.0]]
@@ -239,8 +249,8 @@ def test_behaviour_loss_targets_advantages_and_weights() -> None:
             feats[t, n, :4] = torch.tensor([r[n][t], logit(c[n][t]), v[n][t], u[n][t]])
     logp = torch.zeros(H, N, requires_grad=True)
     ent = torch.zeros(H, N, requires_grad=True)
-    beh.imagine = lambda wm, start: (feats, logp, ent)
     wm = SimpleNamespace(reward=Column(0), discount=Column(1))
+    beh.imagine = lambda wm, start: (object.__setattr__(beh, "wm", wm), (feats, logp, ent))[1]
     beh.slow_critic, beh.critic = Column(2), Column(3)
     start = SimpleNamespace(h=torch.zeros(N, 1), z=torch.zeros(N, 1, 1))
     terminal = torch.tensor([False, True])  # trajectory 1 starts from a terminal state: it counts for nothing
@@ -279,7 +289,7 @@ def test_resume_then_update_equals_the_uninterrupted_update_bit_for_bit(tmp_path
         a.update(replay.sample(4))
     counters = {"env_step": 120, "episode": 4, "updates": 4}
     save_checkpoint(tmp_path, a, replay, counters)
-    uninterrupted = a.update(replay.sample(4))
+    uninterrupted = {k: float(v) for k, v in a.update(replay.sample(4)).items()}
     expected = _params(a)
     expected_moments = [*_moments(a.model_opt), *_moments(a.actor_opt), *_moments(a.critic_opt)]
 
@@ -289,7 +299,7 @@ def test_resume_then_update_equals_the_uninterrupted_update_bit_for_bit(tmp_path
     fresh = Replay(replay.capacity, "observation", 3, slice_len=replay.slice_len)
     assert load_checkpoint(tmp_path, b, fresh) == counters
     assert b.behavior.updates == 4 and len(fresh) == len(replay)
-    resumed = b.update(fresh.sample(4))
+    resumed = {k: float(v) for k, v in b.update(fresh.sample(4)).items()}
     assert resumed == uninterrupted
     for x, y in zip(expected, _params(b), strict=True):
         assert torch.equal(x, y)
