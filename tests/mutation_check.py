@@ -74,7 +74,7 @@ BUGS = [
         "embody/training/checkpoint.py",
         '            agent.load_state_dict(state["agent"])\n            try:',
         "            try:",
-        ("tests/test_wiring_learner.py", "tests/test_hostile_input.py"),
+        ("tests/test_wiring_learner.py", "tests/test_dreamer_model.py"),
     ),
     Bug(
         "antiphase_reversed",

@@ -83,3 +83,11 @@ def test_the_simulation_applies_the_row_to_the_legs(name: str, pairs: dict) -> N
         sim.step(k)
         for key, value in expected[k].items():
             assert sim.data.ctrl[m.actuator(key).id] == value, (k, key)
+
+
+def test_an_actuator_without_words_describes_its_levels_as_nothing() -> None:
+    # A plugin actuator may give no words; the actions command then prints the bare number.
+    from embody.sim.action_table import ActuatorLevels
+
+    assert ActuatorLevels("x", (1.0, -1.0), (0, 1)).describe(-1.0) == ""
+    assert ActuatorLevels("x", (1.0, -1.0), (0, 1), ("up", "down")).describe(-1.0) == "down"
