@@ -27,9 +27,9 @@ ROOT = Path(__file__).resolve().parents[1]
 MODULES = {
     "embody/rewards/*": ["tests/test_rewards.py", "tests/test_wiring_reward.py"],
     "embody/sim/action_table.py": ["tests/test_actions.py", "tests/test_wiring_actions.py"],
-    "embody/training/episode.py": ["tests/test_wiring_learner.py"],
+    "embody/training/episode.py": ["tests/test_wiring_learner.py", "tests/test_wiring_records.py"],
     "embody/training/replay.py": ["tests/test_train_replay.py", "tests/test_wiring_learner.py"],
-    "embody/analysis/energy.py": ["tests/test_analysis_energy.py"],
+    "embody/analysis/energy.py": ["tests/test_analysis_energy.py", "tests/test_wiring_records.py"],
     "embody/agents/dreamerv2/behavior.py": ["tests/test_wiring_learner.py", "tests/test_dreamer_model.py"],
     "embody/agents/dreamerv2/world_model.py": ["tests/test_wiring_learner.py", "tests/test_dreamer_model.py"],
     "embody/sim/simulation.py": [
