@@ -91,6 +91,7 @@ def test_an_episode_records_exactly_what_the_env_did() -> None:
     assert summary["distance"] == pytest.approx(float(root[-1] - root[0]))  # first to last recorded step
     arrays = ep.arrays(0.05)
     assert arrays["dt"] == 0.05 and arrays["action"].tolist() == actions
+    assert arrays["reward"].dtype == arrays["reward_terms/forward_velocity"].dtype == np.float32  # npz layout
     np.testing.assert_array_equal(arrays["reward"], ref["next", "reward"].flatten().numpy())
     np.testing.assert_array_equal(arrays["reward_terms/pelvis_height"],
                                   ref["next", "reward_terms", "pelvis_height"].flatten().numpy())  # fmt: skip
@@ -104,6 +105,16 @@ def test_run_episode_counts_env_steps_and_passes_explore() -> None:
     env.close()
     assert len(calls) == ep.length == 9 and all(e is False for _, e in agent.seen)
     assert ep.total_return == pytest.approx(sum(ep.rewards))
+
+
+def test_play_and_run_episode_explore_by_default() -> None:
+    for call in (lambda env, a: list(play(env, a, "observation", Episode())),
+                 lambda env, a: run_episode(env, a, "observation")):  # fmt: skip
+        agent = Watcher()
+        env = make_env(_recipe(), seed=0)
+        call(env, agent)
+        env.close()
+        assert agent.seen and all(e is True for _, e in agent.seen)
 
 
 def test_a_plain_env_records_no_extras() -> None:
