@@ -307,3 +307,32 @@ def test_resume_then_update_equals_the_uninterrupted_update_bit_for_bit(tmp_path
     assert len(got_moments) == len(expected_moments) > 0
     for x, y in zip(expected_moments, got_moments, strict=True):
         assert torch.equal(x, y)
+
+
+def test_imagination_step_samples_and_scores_the_actors_action_by_hand() -> None:
+    torch.manual_seed(0)
+    cfg = config(horizon=2)
+    wm = WorldModel(cfg, "observation", (5,), 3)
+    beh = Behavior(cfg, 3)
+    N = 6
+    start = wm.rssm.initial(N, torch.device("cpu"))
+    start = type(start)(torch.randn(N, wm.rssm.deter), start.z)
+    torch.manual_seed(5)
+    feats, logp, ent = beh.imagine(wm, start)
+    torch.manual_seed(
+        5
+    )  # the same uniforms, in the order imagine draws them: actions (H, N, 1), states (H, N, S, 1)
+    u_action, u_state = torch.rand(2, N, 1), torch.rand(2, N, wm.rssm.stoch, 1)
+    with torch.no_grad():
+        p = torch.softmax(beh.actor(start.feat()), -1).double()  # (N, A): the actor's policy
+        a = (p.cumsum(-1) < u_action[0].double()).sum(-1).clamp(max=2)  # inverse-CDF sample
+        np.testing.assert_allclose(logp[0].detach().numpy(), p[torch.arange(N), a].log().numpy(), rtol=1e-5)
+        np.testing.assert_allclose(ent[0].detach().numpy(), -(p * p.log()).sum(-1).numpy(), rtol=1e-5)
+        h, prior = wm.rssm.img_step(start, torch.nn.functional.one_hot(a, 3).float())
+        q = torch.softmax(prior.double(), -1)  # (N, S, K): each categorical over its K classes
+        k = (q.cumsum(-1) < u_state[0].double()).sum(-1).clamp(max=wm.rssm.classes - 1)
+        z = torch.nn.functional.one_hot(k, wm.rssm.classes).float()
+        torch.testing.assert_close(feats[1], torch.cat([h, z.flatten(-2)], -1))
+    assert len({tuple(row.tolist()) for row in feats[1]}) > 1  # each trajectory draws its own samples
+    _, _, metrics = beh.objective(feats, logp, ent, torch.zeros(N, dtype=torch.bool))
+    assert set(metrics) == {"actor_loss", "critic_loss", "actor_entropy", "imag_return", "imag_reward"}
