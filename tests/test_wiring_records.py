@@ -178,22 +178,23 @@ def test_energy_table_lines() -> None:
 
 
 def test_damping_share_and_table() -> None:
-    work = np.array([[300.0, 200.0], [400.0, 100.0]])  # 1 kJ of actuator work
+    work = np.array([[600.0, 400.0], [800.0, 200.0]])  # 2 kJ of actuator work
     damped = np.array([[150.0, 60.0], [50.0, 40.0]])  # 0.2 kJ in joint dampers, 0.1 kJ in wires
     share = energy.damping_share(work, damped)
     assert (share.joint_kj, share.wire_kj) == pytest.approx((0.2, 0.1))
-    assert (share.joint_share, share.wire_share) == pytest.approx((0.2, 0.1))
+    assert (share.joint_share, share.wire_share) == pytest.approx((0.1, 0.05))
     idle = energy.damping_share(np.zeros((2, 2)), damped)
     assert (
         idle.joint_kj == pytest.approx(0.2) and math.isnan(idle.joint_share) and math.isnan(idle.wire_share)
     )
     other = energy.DampingShare(0.4, 0.0, 0.5, 0.0)
-    lines = energy.damping_table_markdown(
-        [("t", 2.5, "torque", [other]), ("p", 1.5, "passive", [share, other])]
-    )
-    assert lines.splitlines() == [
-        "| group | v_d (m/s) | body | runs | joint dampers (kJ) | wire dampers (kJ) | share of Σ\\|P\\|dt damped |",
-        "|---|---|---|---|---|---|---|",
-        "| p | 1.5 | passive | 2 | 0.3 ± 0.1 | 0.1 ± 0.1 | 40% |",  # shares 0.3 and 0.5
-        "| t | 2.5 | torque | 1 | 0.4 ± 0.0 | 0.0 ± 0.0 | 50% |",
+    rows = [("a", 2.5, "torque", [other]), ("z", 1.5, "torque", [share, other]), ("b", 1.5, "passive", [])]
+    lines = energy.damping_table_markdown(rows).splitlines()
+    assert lines[2:] == [
+        "| b | 1.5 | passive | 0 | — | — | nan% |",  # sorted by speed, then body, then name
+        "| z | 1.5 | torque | 2 | 0.3 ± 0.1 | 0.1 ± 0.1 | 32% |",  # shares 0.15 and 0.5
+        "| a | 2.5 | torque | 1 | 0.4 ± 0.0 | 0.0 ± 0.0 | 50% |",
     ]
+    assert lines[1] == "|---|---|---|---|---|---|---|" and lines[0].startswith(
+        "| group | v_d (m/s) | body | runs |"
+    )
