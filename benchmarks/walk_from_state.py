@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import os
 import subprocess
 import sys
 import time
+from datetime import datetime
 from pathlib import Path
 
 import matplotlib
@@ -34,6 +36,12 @@ BODIES = {"passive": "presets/state/passive_walk.yaml", "torque": "presets/state
 COLOURS = {"passive": "tab:red", "torque": "tab:blue"}
 SLOPES = ["-5", "-3", "0", "3"]
 EVAL_EPISODES = 5
+TRAIN_RATIO = 32.0
+WHY = (
+    "At the shipped train_ratio 80 a 100k-step run is 10,000 tiny updates; this 2-core machine, shared with",
+    "other jobs, gave about 0.9 s per update per process (2.5 h per body). 32 (4,000 updates) fits the",
+    "90-minute budget; the agent size stays tiny for the same reason.",
+)
 
 
 def _train(args: argparse.Namespace) -> dict[str, float]:
@@ -41,7 +49,7 @@ def _train(args: argparse.Namespace) -> dict[str, float]:
     procs, started = {}, {}
     for body, recipe in BODIES.items():
         cmd = [sys.executable, "-m", "embody", "run", recipe, "--steps", str(args.steps), "--out", str(args.out),
-               "--no-progress", "--set", "train.torch_threads=1", *sum((["--set", s] for s in args.set), [])]  # fmt: skip
+               "--no-progress", "--set", "train.torch_threads=1", *sum((["--set", s] for s in _overrides(args)), [])]  # fmt: skip
         log = open(args.out / f"{body}.log", "a")  # noqa: SIM115 (closed when the process ends)
         print("$", " ".join(cmd), flush=True)
         started[body] = time.perf_counter()
@@ -54,12 +62,17 @@ def _train(args: argparse.Namespace) -> dict[str, float]:
     return wall
 
 
+def _overrides(args: argparse.Namespace) -> list[str]:
+    """The same overrides for both bodies: the replay ratio, then the user's."""
+    return [f"train.train_ratio={args.train_ratio}", *args.set]
+
+
 def _env() -> dict[str, str]:
     return {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "OMP_NUM_THREADS": "1"}
 
 
 def _run_dir(args: argparse.Namespace, body: str) -> RunDir:
-    recipe = load(ROOT / BODIES[body], args.set)
+    recipe = load(ROOT / BODIES[body], _overrides(args))
     return RunDir(args.out / recipe.name / f"seed{recipe.train.seed}")
 
 
@@ -71,6 +84,12 @@ def _evaluate(args: argparse.Namespace, runs: dict[str, RunDir]) -> None:
     report = args.out / "report"
     subprocess.run([sys.executable, "-m", "embody", "analyze", *(str(r.path) for r in runs.values()), "-o",
                     str(report)], cwd=ROOT, check=True, env=_env(), stdout=subprocess.DEVNULL)  # fmt: skip
+
+
+def _run_minutes(run: RunDir) -> float:
+    """From the run's start (meta.json) to its DONE file, so a resumed run counts its whole life."""
+    started = datetime.strptime(json.loads(run.meta.read_text())["started"], "%Y-%m-%dT%H:%M:%S%z")
+    return (run.done.stat().st_mtime - started.timestamp()) / 60
 
 
 def _row(run: RunDir, wall_s: float) -> dict[str, float]:
@@ -88,7 +107,8 @@ def _row(run: RunDir, wall_s: float) -> dict[str, float]:
         "energy_kj": float(np.mean([float(r["energy_kj"]) for r in rows])),
         "positive_work_kj": float(np.mean([float(r["positive_work_kj"]) for r in rows])),
         "period_s": float(np.nanmean(periods)) if np.isfinite(periods).any() else float("nan"),
-        "wall_min": wall_s / 60,
+        "wall_min": _run_minutes(run) if run.done.exists() else wall_s / 60,
+        "updates": float(json.loads(run.done.read_text()).get("updates", "nan")) if run.done.exists() else float("nan"),
     }
 
 
@@ -114,11 +134,11 @@ def _figures(runs: dict[str, RunDir], results: Path) -> None:
 
 def _table(rows: dict[str, dict[str, float]]) -> str:
     head = ("| body | greedy return (5 ep.) | distance in 25 s (m) | upright | Σ\\|F·v\\|dt (kJ) | positive work (kJ) "
-            "| gait period (s) | wall time (min) |")  # fmt: skip
-    lines = [head, "|---|---|---|---|---|---|---|---|"]
+            "| gait period (s) | wall time (min) | updates |")  # fmt: skip
+    lines = [head, "|---|---|---|---|---|---|---|---|---|"]
     for body, r in rows.items():
         lines.append(f"| {body} | {r['return']:.1f} | {r['distance_m']:.1f} | {100 * r['upright']:.0f} % | "
-                     f"{r['energy_kj']:.2f} | {r['positive_work_kj']:.2f} | {r['period_s']:.2f} | {r['wall_min']:.0f} |")  # fmt: skip
+                     f"{r['energy_kj']:.2f} | {r['positive_work_kj']:.2f} | {r['period_s']:.2f} | {r['wall_min']:.0f} | {r['updates']:.0f} |")  # fmt: skip
     return "\n".join(lines)
 
 
@@ -129,14 +149,16 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "walk_from_state")
     parser.add_argument("--results", type=Path, default=ROOT / "docs" / "results")
     parser.add_argument("--set", action="append", default=[], help="recipe override for both bodies")
+    parser.add_argument("--train-ratio", type=float, default=TRAIN_RATIO, help="replayed steps per env step")
     parser.add_argument("--skip-training", action="store_true", help="evaluate finished runs only")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     args.results.mkdir(parents=True, exist_ok=True)
-    agent = load(ROOT / BODIES["passive"], args.set).agent
-    train = load(ROOT / BODIES["passive"], args.set).train
+    agent = load(ROOT / BODIES["passive"], _overrides(args)).agent
+    train = load(ROOT / BODIES["passive"], _overrides(args)).train
     settings = (f"agent: {agent.type} size {agent.size}; train: {args.steps} env steps, "
-                f"{train.model_dump(exclude_defaults=True, exclude={'steps'})}; one process and one torch thread per body")  # fmt: skip
+                f"{train.model_dump(exclude_defaults=True, exclude={'steps'})}; one process and one torch thread per body. "
+                f"Why: {' '.join(line.strip('# ') for line in WHY)}")  # fmt: skip
     print(settings, flush=True)
     start = time.perf_counter()
     wall = {b: 0.0 for b in BODIES} if args.skip_training else _train(args)
