@@ -40,9 +40,9 @@ STEPS, EPISODE = 300, 100
 TINY = [
     "--size", "tiny", "--steps", str(STEPS), "--no-progress",
     "--set", "observation={type: state}", "--set", f"control.episode_steps={EPISODE}",
-    "--set", "train.prefill_episodes=1", "--set", "train.train_every=10", "--set", "train.checkpoint_every=300",
+    "--set", "train.prefill_episodes=1", "--set", "train.train_ratio=8", "--set", "train.checkpoint_every=300",
     "--set", "train.eval_every=300", "--set", "train.log_every=100", "--set", "agent.batch_size=4",
-    "--set", "agent.batch_length=20", "--set", "train.torch_threads=1", "--set", "train.replay_capacity=1000",
+    "--set", "agent.batch_length=20", "--set", "train.torch_threads=1", "--set", "train.replay_capacity=1000", "--set", "agent.compile=false",
 ]  # fmt: skip
 
 

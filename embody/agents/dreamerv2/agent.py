@@ -125,6 +125,8 @@ class DreamerV2Agent(Agent):
 
         ``batch`` is (B, T) with the keys documented in ``world_model``; ``action`` is one-hot float."""
         batch = batch.to(self.device, non_blocking=True)
+        if self.cfg.compile and self.device.type == "cuda":
+            torch.compiler.cudagraph_mark_step_begin()  # a new iteration of the CUDA-graph tree
         post, metrics = self._update_world_model(batch)
         start = State(post.h.reshape(-1, post.h.shape[-1]), post.z.reshape(-1, *post.z.shape[-2:]))
         terminal = batch["is_terminal"].reshape(-1)
