@@ -122,7 +122,7 @@ class _Agent(torch.nn.Module):
 
 def _two_checkpoints(root: Path) -> tuple[Path, Path, _Agent]:
     replay = Replay(100, "observation", 2, slice_len=2)
-    replay.add_episode(torch.zeros(5, 3), torch.zeros(5), torch.zeros(5), torch.zeros(5), torch.zeros(5))
+    replay.add(torch.zeros(5, 3), torch.zeros(5), torch.zeros(5), torch.zeros(5), torch.zeros(5))
     agent = _Agent()
     with torch.no_grad():
         agent.net.weight.fill_(1.0)
