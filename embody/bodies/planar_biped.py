@@ -162,6 +162,14 @@ class PlanarBiped(Body):
         )
 
     def _leg(self, spec: mujoco.MjSpec, pelvis: mujoco.MjsBody, side: str) -> dict[str, str]:
+        femur, tibia, ankle = self._segments(pelvis, side)
+        mounts = self._muscle_mounts(femur, tibia, ankle, side)
+        for kind in JOINTS:
+            mounts[kind] = f"{kind}_{side}"
+        return mounts
+
+    def _segments(self, pelvis: mujoco.MjsBody, side: str) -> tuple[mujoco.MjsBody, ...]:
+        """Femur, tibia, ankle segment and toe of one leg with their joints and collision capsules."""
         c = self.config
         y = c.hip_width / 2 * (1 if side == "l" else -1)
         color = [0.8, 0.3, 0.3, 1] if side == "r" else [0.3, 0.4, 0.8, 1]
@@ -185,7 +193,13 @@ class PlanarBiped(Body):
         _inertial(toe, c.toe, [c.toe.length / 2, 0, 0])
         self._joint(toe, f"foot_{side}", "foot", FLEX)
         self._capsule(toe, f"toe_{side}", [0, 0, 0], [c.toe.length, 0, 0], color)
+        return femur, tibia, ankle
 
+    def _muscle_mounts(
+        self, femur: mujoco.MjsBody, tibia: mujoco.MjsBody, ankle: mujoco.MjsBody, side: str
+    ) -> dict[str, str]:
+        """The VAS and GAS origin, via, side and insertion sites and the knee's wrap cylinder."""
+        c = self.config
         sites = {
             # VAS: front of the femur, over the knee, onto the tibia's front (patellar tendon).
             "vas.origin": (femur, [0.045, 0, -0.12]),
@@ -219,8 +233,6 @@ class PlanarBiped(Body):
                 rgba=[0.9, 0.9, 0.2, 0.3],
             )
             mounts[mount] = name
-        for kind in JOINTS:
-            mounts[kind] = f"{kind}_{side}"
         return mounts
 
 
