@@ -62,10 +62,11 @@ class JointMotor(Actuator):
     def _gear(self, ctx: BuildContext) -> float:
         """+1 when a positive level drives the joint's positive angle, -1 when it drives the opposite one."""
         c = self.config
+        ctx.mounts.get(SIDES[0], c.mount)  # an unknown mount is reported as such, before its directions
         words = ctx.mounts.directions.get(c.mount)
         if words is None:
             if c.positive is not None:
-                raise ValueError(f"{self.name}: the body names no directions for mount '{c.mount}'")
+                raise ValueError(f"positive: the body names no directions for mount '{c.mount}'")
             return 1.0
         if c.positive is None or c.positive == words[0]:
             self.words = words
@@ -74,7 +75,7 @@ class JointMotor(Actuator):
             self.words = (words[1], words[0])
             return -1.0
         raise ValueError(
-            f"{self.name}.positive: '{c.positive}' is not a direction of '{c.mount}'; use {words[0]} or {words[1]}"
+            f"positive: '{c.positive}' is not a direction of '{c.mount}'; use {words[0]} or {words[1]}"
         )
 
     def build(self, ctx: BuildContext) -> list[str]:

@@ -117,7 +117,7 @@ def _mount_field(cfg: BaseModel, mount: str) -> str:
 
 @contextmanager
 def _as_recipe_error(path: str, cfg: BaseModel, body: str) -> Iterator[None]:
-    """Turn a component's unknown mount into a RecipeError at its field path, with the body's mounts."""
+    """Turn a component's unknown mount (or a config the body cannot honour) into a RecipeError at its path."""
     try:
         yield
     except MountError as exc:
@@ -126,6 +126,8 @@ def _as_recipe_error(path: str, cfg: BaseModel, body: str) -> Iterator[None]:
             f"{path}{_mount_field(cfg, exc.mount)}: body {body} has no mount '{exc.mount}'; mounts: "
             f"{', '.join(known)}{did_you_mean(exc.mount, known)}"
         ) from None
+    except ValueError as exc:  # a component's own check of its config against the body
+        raise RecipeError(f"{path}.{exc}") from None
 
 
 def _build_components(recipe: BaseModel, spec: mujoco.MjSpec) -> _Parts:
