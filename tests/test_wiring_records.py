@@ -175,6 +175,16 @@ def test_energy_table_lines() -> None:
         energy.energy_table_markdown(no_work).splitlines()[-1]
         == "| passive/torque ratio | 2.5 | | | — | | 0.11 |"
     )
+    # A speed the paper did not run: no paper values; a ratio over less than 1 kJ of torque-model work still printed.
+    other = [
+        energy.energy_row("p", 3.0, "passive", [E(0.2, 0.1)]),
+        energy.energy_row("t", 3.0, "torque", [E(0.5, 0)]),
+    ]
+    assert energy.energy_table_markdown(other).splitlines()[2:] == [
+        "| p | 3 | passive | 1 | 0.2 ± 0.0 | 0.1 ± 0.0 | — |",
+        "| t | 3 | torque | 1 | 0.5 ± 0.0 | 0.0 ± 0.0 | — |",
+        "| passive/torque ratio | 3 | | | 0.40 | | — |",
+    ]
 
 
 def test_damping_share_and_table() -> None:
