@@ -7,17 +7,15 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
-from pydantic import BaseModel, ConfigDict
 
+from embody.config import StrictModel
 from embody.errors import did_you_mean
 
 SIDES = ("r", "l")
 
 
-class ComponentConfig(BaseModel):
+class ComponentConfig(StrictModel):
     """Base of every component config: unknown keys are errors."""
-
-    model_config = ConfigDict(extra="forbid")
 
 
 class MountError(KeyError):

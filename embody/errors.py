@@ -21,6 +21,11 @@ class PhysicsError(RuntimeError):
     """The physics diverged (NaN or MuJoCo's instability warning) at a known step."""
 
 
+def unknown(kind: str, name: object, known: list[str]) -> str:
+    """"unknown actuator 'x'; known: a, b (did you mean 'a'?)", the one wording for every unknown name."""
+    return f"unknown {kind} '{name}'; known: {', '.join(known)}{did_you_mean(str(name), known)}"
+
+
 def did_you_mean(word: str, choices: list[str]) -> str:
     """' (did you mean 'x'?)' for the closest of `choices`, or ''."""
     close = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)

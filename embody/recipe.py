@@ -15,9 +15,10 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, create_model
+from pydantic import AfterValidator, BaseModel, Field, ValidationError, create_model
 
-from embody.errors import RecipeError, UserError, did_you_mean
+from embody.config import StrictModel
+from embody.errors import RecipeError, UserError, did_you_mean, unknown
 from embody.registry import Registry, registry
 from embody.rundir import check_name
 
@@ -35,10 +36,8 @@ SECTIONS: dict[str, tuple[str, bool]] = {
 }
 
 
-class Strict(BaseModel):
+class Strict(StrictModel):
     """Unknown keys are errors."""
-
-    model_config = ConfigDict(extra="forbid")
 
 
 class ControlConfig(Strict):
@@ -286,9 +285,7 @@ def _check_types(raw: dict[str, Any], reg: Registry) -> list[str]:
             if name is None:
                 errors.append(f"{path}.type: missing; known {kind} types: {', '.join(known)}")
             elif name not in known:
-                errors.append(
-                    f"{path}.type: unknown {kind} '{name}'; known: {', '.join(known)}{did_you_mean(str(name), known)}"
-                )
+                errors.append(f"{path}.type: {unknown(kind, name, known)}")
     return errors
 
 

@@ -13,7 +13,7 @@ from typing import Any
 import pluggy
 
 from embody import __version__, hookspecs
-from embody.errors import did_you_mean
+from embody.errors import unknown
 
 ENTRY_POINT_GROUP = "embody"
 
@@ -54,9 +54,7 @@ class Registry:
             return self._items[kind][name]
         except KeyError:
             known = self.names(kind)
-            raise UnknownComponent(
-                f"unknown {kind} '{name}'; known: {', '.join(known)}{did_you_mean(name, known)}"
-            ) from None
+            raise UnknownComponent(unknown(kind, name, known)) from None
 
     def all(self) -> list[Component]:
         """Every component, by kind then name."""

@@ -11,8 +11,8 @@ def test_seed_band_interpolates_onto_shared_span():
     a = (np.array([0.0, 100.0, 200.0]), np.array([0.0, 100.0, 200.0]))
     b = (np.array([50.0, 150.0, 250.0]), np.array([150.0, 250.0, 350.0]))  # value = step + 100
     band = seed_band([a, b], n_grid=11)
-    assert band.steps[0] == 50.0 and band.steps[-1] == 200.0
-    np.testing.assert_allclose(band.mean, band.steps + 50.0)
+    assert band.x[0] == 50.0 and band.x[-1] == 200.0
+    np.testing.assert_allclose(band.mean, band.x + 50.0)
     np.testing.assert_allclose(band.sd, np.full(11, np.std([0.0, 100.0], ddof=1)))
 
 
@@ -20,7 +20,7 @@ def test_x_band_holds_a_fallen_trace_at_its_last_value():
     full = np.arange(10.0)
     fell = np.array([0.0, 1.0, 2.0])
     band = x_band([full, fell], dt=0.05)
-    assert band.t[-1] == pytest.approx(0.45)
+    assert band.x[-1] == pytest.approx(0.45)
     assert band.mean[-1] == pytest.approx((9.0 + 2.0) / 2)
 
 

@@ -76,7 +76,7 @@ def test_validate_does_not_import_torch(recipe: str) -> None:
 
 # Stages in the order data flows (DESIGN.md): a module may import its own layer and the ones before it.
 LAYERS = [
-    ("embody", "embody.errors", "embody.hookspecs", "embody.rundir", "embody.runlock"),
+    ("embody", "embody.errors", "embody.config", "embody.hookspecs", "embody.rundir", "embody.runlock"),
     ("embody.components", "embody.registry"),
     (
         "embody.bodies",
@@ -90,8 +90,10 @@ LAYERS = [
     ("embody.sim",),
     ("embody.envs",),
     ("embody.agents",),
-    ("embody.training",),
+    # Analysis is pure functions over episode arrays and readers of run dirs: training writes metrics.csv rows
+    # with its episode summary, so the summary has one home.
     ("embody.analysis",),
+    ("embody.training",),
     ("embody.evaluate", "embody.sweep"),
     ("embody.commands", "embody.cli", "embody.__main__"),
 ]

@@ -4,18 +4,15 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Literal
 
-from pydantic import BaseModel, ConfigDict
-
 from embody.agents.base import Agent
+from embody.config import StrictModel
 
 if TYPE_CHECKING:
     from torch import Tensor
 
 
-class RandomConfig(BaseModel):
+class RandomConfig(StrictModel):
     """Random agent configuration (agent type ``random``); it has no hyperparameters."""
-
-    model_config = ConfigDict(extra="forbid")
 
     type: Literal["random"] = "random"
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 
 import matplotlib
 
@@ -12,6 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+
+from embody.analysis.bands import Band, band, draw  # noqa: E402
 
 # World-model losses by what they measure, matched in TensorBoard tags that contain "loss": the trainer logs
 # `train/rec_loss`, `train/reward_loss`, `train/kl_loss`; the `loss/reconstruction` style matches too.
@@ -32,17 +33,7 @@ def world_model_loss(tag: str) -> str | None:
     return next((name for name, pattern in WORLD_MODEL_LOSSES.items() if pattern.search(tag)), None)
 
 
-@dataclass(frozen=True)
-class Curve:
-    """Mean ± sd of a quantity over seeds on a common step grid."""
-
-    steps: np.ndarray
-    mean: np.ndarray
-    sd: np.ndarray
-    n: int
-
-
-def seed_band(series: Sequence[tuple[np.ndarray, np.ndarray]], n_grid: int = 200) -> Curve:
+def seed_band(series: Sequence[tuple[np.ndarray, np.ndarray]], n_grid: int = 200) -> Band:
     """Interpolate each seed's (steps, values) onto a common grid and take mean ± sd across seeds.
 
     The grid spans the steps that every seed reached, so that no seed is extrapolated; when the seeds share no
@@ -55,34 +46,27 @@ def seed_band(series: Sequence[tuple[np.ndarray, np.ndarray]], n_grid: int = 200
     if hi <= lo:
         lo, hi = min(s[0] for s, _ in series), max(s[-1] for s, _ in series)
     grid = np.linspace(lo, hi, n_grid) if hi > lo else np.array([lo])
-    values = np.stack([np.interp(grid, s, v) for s, v in series])
-    sd = values.std(axis=0, ddof=1) if len(series) > 1 else np.zeros(len(grid))
-    return Curve(grid, values.mean(axis=0), sd, len(series))
+    return band(grid, np.stack([np.interp(grid, s, v) for s, v in series]))
 
 
-def _band(ax: plt.Axes, curve: Curve, colour: str, label: str) -> None:
-    ax.plot(curve.steps, curve.mean, color=colour, label=f"{label} (n={curve.n})")
-    ax.fill_between(curve.steps, curve.mean - curve.sd, curve.mean + curve.sd, color=colour, alpha=0.2)
-
-
-def plot_learning_curves(panels: Mapping[str, Mapping[str, tuple[str, Curve]]]) -> Figure:
+def plot_learning_curves(panels: Mapping[str, Mapping[str, tuple[str, Band]]]) -> Figure:
     """One panel per speed (e.g. 'walking 1.5 m/s'), each mapping a group to (colour, return curve)."""
     fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.6), squeeze=False)
     for ax, (title, groups) in zip(axes[0], panels.items(), strict=True):
         for group, (colour, curve) in groups.items():
-            _band(ax, curve, colour, group)
+            draw(ax, curve, colour, f"{group} (n={curve.n})")
         ax.set(title=title, xlabel="env steps", ylabel="episode return")
         ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
 
 
-def plot_losses(losses: Mapping[str, Mapping[str, tuple[str, Curve]]]) -> Figure:
+def plot_losses(losses: Mapping[str, Mapping[str, tuple[str, Band]]]) -> Figure:
     """One panel per loss tag, each mapping a group to (colour, loss curve over seeds)."""
     fig, axes = plt.subplots(1, len(losses), figsize=(4.5 * len(losses), 3.4), squeeze=False)
     for ax, (tag, groups) in zip(axes[0], losses.items(), strict=True):
         for group, (colour, curve) in groups.items():
-            _band(ax, curve, colour, group)
+            draw(ax, curve, colour, f"{group} (n={curve.n})")
         # Losses fall over orders of magnitude; a log axis shows the late part of training too.
         if all((c.mean > 0).all() for _, c in groups.values()):
             ax.set_yscale("log")

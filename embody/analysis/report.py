@@ -19,6 +19,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from embody.analysis import curves, energy, gait, human, limit_cycles, media, slopes, style  # noqa: E402
+from embody.analysis.bands import Band  # noqa: E402
 from embody.analysis.rundata import Run, find_runs, load_npz, read_losses  # noqa: E402
 from embody.rundir import RunDir  # noqa: E402
 
@@ -101,7 +102,7 @@ def _human_reference(speed: float, user: HumanRefs) -> human.HumanReference:
 
 
 def _learning_curves(rep: _Report, groups: dict[str, list[Run]]) -> None:
-    panels: dict[str, dict[str, tuple[str, curves.Curve]]] = {}
+    panels: dict[str, dict[str, tuple[str, Band]]] = {}
     for name, runs in groups.items():
         series = [(r.metrics["env_step"], r.metrics["return"]) for r in runs if len(r.metrics.get("return", []))]
         if series:
@@ -120,7 +121,7 @@ def _world_model(rep: _Report, groups: dict[str, list[Run]]) -> None:
         "mean ± sd over seeds; then open-loop predictions: real frames above the world model's, imagined from "
         "context frames and the actions taken.",
     )
-    losses: dict[str, dict[str, tuple[str, curves.Curve]]] = {}
+    losses: dict[str, dict[str, tuple[str, Band]]] = {}
     for name, runs in groups.items():
         per_run = [lr for r in runs if (lr := read_losses(RunDir(r.path).tb))]
         tags = sorted({t for lr in per_run for t in lr if curves.world_model_loss(t)})
@@ -282,7 +283,7 @@ def _slopes(rep: _Report, groups: dict[str, list[Run]]) -> None:
         by_speed.setdefault(runs[0].speed, {})[name] = runs
     distances: dict[tuple[str, str, float], list[float]] = {}
     for speed, speed_groups in by_speed.items():
-        bands: dict[tuple[str, float], slopes.Band] = {}
+        bands: dict[tuple[str, float], Band] = {}
         shown = {}
         for name, runs in speed_groups.items():
             traces: dict[float, list[np.ndarray]] = {}

@@ -7,7 +7,6 @@ shaded areas are the mean and sd over the 10 trials; passive red, torque blue, s
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 
 import matplotlib
 
@@ -16,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from embody.analysis.bands import Band, band, draw  # noqa: E402
 from embody.analysis.energy import mean_sd  # noqa: E402
 
 
@@ -30,16 +30,6 @@ def distance(root: np.ndarray) -> float:
     return float(progress_x(root)[-1])
 
 
-@dataclass(frozen=True)
-class Band:
-    """A mean ± sd curve over trials on a common time axis."""
-
-    t: np.ndarray
-    mean: np.ndarray
-    sd: np.ndarray
-    n: int
-
-
 def x_band(traces: Sequence[np.ndarray], dt: float) -> Band:
     """Mean ± sd over trials of pelvis-x traces (each already relative to its start).
 
@@ -49,8 +39,7 @@ def x_band(traces: Sequence[np.ndarray], dt: float) -> Band:
         raise ValueError("x_band needs at least one trace")
     length = max(len(tr) for tr in traces)
     padded = np.stack([np.pad(tr, (0, length - len(tr)), mode="edge") for tr in traces])
-    sd = padded.std(axis=0, ddof=1) if len(traces) > 1 else np.zeros(length)
-    return Band(np.arange(length) * dt, padded.mean(axis=0), sd, len(traces))
+    return band(np.arange(length) * dt, padded)
 
 
 def plot_slopes(bands: Mapping[tuple[str, float], Band], colours: Mapping[str, str], title: str = "") -> Figure:
@@ -64,12 +53,11 @@ def plot_slopes(bands: Mapping[tuple[str, float], Band], colours: Mapping[str, s
         styles = [(slope, "-")] if slope == 0 else [(slope, "-"), (0, "--")]
         for group, colour in colours.items():
             for angle, style in styles:
-                band = bands.get((group, angle))
-                if band is None:
+                b = bands.get((group, angle))
+                if b is None:
                     continue
-                label = f"{group}, {'level' if angle == 0 else f'{angle:+g}°'} (n={band.n})"
-                ax.plot(band.t, band.mean, style, color=colour, label=label)
-                ax.fill_between(band.t, band.mean - band.sd, band.mean + band.sd, color=colour, alpha=0.15)
+                label = f"{group}, {'level' if angle == 0 else f'{angle:+g}°'} (n={b.n})"
+                draw(ax, b, colour, label, style, alpha=0.15)
         ax.set(title=f"slope {slope:+g}°", xlabel="time (s)")
         ax.legend(fontsize=7, loc="upper left")
     axes[0][0].set_ylabel("root x (m)")

@@ -8,26 +8,23 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
 
+from embody.config import StrictModel
 from embody.errors import UserError
 from embody.rundir import RunDir, make
 
 
-class SlurmSection(BaseModel):
+class SlurmSection(StrictModel):
     """The `slurm:` section of a sweep file: what each array task asks SLURM for (flags override it)."""
-
-    model_config = ConfigDict(extra="forbid")
     partition: str | None = None
     time: int | None = Field(None, gt=0, description="[min] wall-clock limit of each job")
     gpus_per_job: int | None = Field(None, ge=0)
     cpus_per_job: int | None = Field(None, gt=0)
 
 
-class SweepFile(BaseModel):
+class SweepFile(StrictModel):
     """A sweep YAML: recipes (relative to the file), seeds, a grid of recipe fields, and common overrides."""
-
-    model_config = ConfigDict(extra="forbid")
     recipes: list[str] = Field(min_length=1)
     seeds: list[int] = [0]
     grid: dict[str, list[Any]] = {}

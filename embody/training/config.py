@@ -3,13 +3,13 @@
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
+
+from embody.config import StrictModel
 
 
-class TrainConfig(BaseModel):
+class TrainConfig(StrictModel):
     """The ``train:`` section of a recipe."""
-
-    model_config = ConfigDict(extra="forbid")
 
     steps: int = Field(1_000_000, gt=0)  # env steps; the last episode runs to its end
     prefill_episodes: int = Field(40, ge=0)  # random-policy episodes before learning starts (DreamerV2)

@@ -62,17 +62,6 @@ class Episode:
         """Per reward term, its sum over the episode."""
         return {name: float(np.sum(values)) for name, values in self.terms.items()}
 
-    def summary(self) -> dict[str, float | str]:
-        """energy_kj, positive_work_kj and distance, or '' where the env gives no such diagnostics."""
-        out: dict[str, float | str] = {"energy_kj": "", "positive_work_kj": "", "distance": ""}
-        if "work_abs" in self.diags:
-            out["energy_kj"] = float(np.sum(self.diags["work_abs"])) / 1000.0
-        if "work_pos" in self.diags:
-            out["positive_work_kj"] = float(np.sum(self.diags["work_pos"])) / 1000.0
-        if "root" in self.diags and self.diags["root"]:
-            out["distance"] = float(self.diags["root"][-1][0] - self.diags["root"][0][0])
-        return out
-
     def arrays(self, dt: float) -> dict[str, np.ndarray]:
         """The npz content: diagnostics (T, ...), reward (T,), action (T,) index, reward_terms/<name>, dt."""
         out = {k: np.stack(v) for k, v in self.diags.items()}

@@ -29,6 +29,7 @@ from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
 from embody.agents.random import RandomAgent
+from embody.analysis.summary import episode_summary
 from embody.envs.keys import observation_key
 from embody.errors import UserError
 from embody.rundir import RunDir
@@ -267,14 +268,15 @@ class _Logs:
         """One metrics.csv row, TensorBoard scalars and (optionally) the npz trajectory of an episode."""
         row: dict[str, Any] = {"env_step": step, "episode": idx, "return": ep.total_return}
         row.update(ep.term_sums())
-        row.update(ep.summary())
+        arrays = ep.arrays(self.dt)
+        row.update({k: v for k, v in episode_summary(arrays).items() if k != "return"})
         row["length"] = ep.length
         self.metrics.append(row)
         for k, v in row.items():
             if k not in ("env_step", "episode") and v != "":
                 self.writer.add_scalar(f"episode/{k}", float(v), step)
         if self.save_episodes:
-            np.savez(self.run.episode(idx), **ep.arrays(self.dt))
+            np.savez(self.run.episode(idx), **arrays)
 
     def evaluation(self, eps: list[Episode], step: int, idx: int) -> None:
         """One eval.csv row: the mean return and length of greedy episodes."""

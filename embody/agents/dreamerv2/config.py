@@ -15,7 +15,9 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
+
+from embody.config import StrictModel
 
 SIZES: dict[str, dict[str, int]] = {
     # tiny: for tests and the CPU quick-start; small enough for ~0.1 s updates on 2 cores.
@@ -51,10 +53,8 @@ SIZES: dict[str, dict[str, int]] = {
 }
 
 
-class DreamerV2Config(BaseModel):
+class DreamerV2Config(StrictModel):
     """DreamerV2 agent configuration (agent type ``dreamerv2``)."""
-
-    model_config = ConfigDict(extra="forbid")
 
     type: Literal["dreamerv2"] = "dreamerv2"
     size: Literal["tiny", "dmc", "paper"] = "tiny"
