@@ -11,6 +11,7 @@ import torch
 from conftest import preset
 
 from embody.analysis import energy
+from embody.analysis.summary import episode_summary
 from embody.envs.torchrl import make_env
 from embody.training.episode import Episode, play, run_episode
 
@@ -85,7 +86,8 @@ def test_an_episode_records_exactly_what_the_env_did() -> None:
     work_abs = ref["next", "diagnostics", "work_abs"].sum().item()
     work_pos = ref["next", "diagnostics", "work_pos"].sum().item()
     root = ref["next", "diagnostics", "root"][:, 0]
-    summary = ep.summary()
+    summary = episode_summary(ep.arrays(0.05))  # the metrics.csv row's columns
+    assert summary["return"] == pytest.approx(ep.total_return)
     assert summary["energy_kj"] == pytest.approx(work_abs / 1000)
     assert summary["positive_work_kj"] == pytest.approx(work_pos / 1000)
     assert summary["distance"] == pytest.approx(float(root[-1] - root[0]))  # first to last recorded step
@@ -131,7 +133,8 @@ def test_a_plain_env_records_no_extras() -> None:
     env.set_seed(0)
     ep = run_episode(env, Left(), "observation")
     assert ep.terms == {} and ep.diags == {} and ep.terminated  # pushed left, the pole falls
-    assert ep.summary() == {"energy_kj": "", "positive_work_kj": "", "distance": ""}
+    assert episode_summary(ep.arrays(0.02)) == {"distance": "", "energy_kj": "", "positive_work_kj": "",
+                                                "return": ep.total_return}  # fmt: skip
 
 
 # ---------------------------------------------------------------- energy tables, line by line
