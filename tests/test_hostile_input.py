@@ -170,6 +170,25 @@ def test_a_damaged_latest_pointer_falls_back_to_the_newest_directory(tmp_path: P
     assert checkpoint_dirs(tmp_path)[0] == new
 
 
+def test_save_prunes_to_keep_and_clears_crash_leftovers_and_the_pointer_wins(tmp_path: Path) -> None:
+    root = tmp_path / "not" / "yet" / "there"  # save_checkpoint creates the parents
+    old, new, agent = _two_checkpoints(root)
+    # The pointer names the checkpoint to resume, even when a newer directory exists (a crash before its update).
+    (root / "latest").write_text(old.name)
+    assert checkpoint_dirs(root) == [old, new]
+    # Leftovers of a crash in the middle of a save: a directory and a file, both named *.tmp.
+    (root / "step9999999999-0.tmp").mkdir()
+    (root / "step9999999999-0.tmp" / "state.pt").write_bytes(b"")
+    (root / "junk.tmp").write_text("x")
+    assert checkpoint_dirs(root) == [old, new]  # a *.tmp directory is never a checkpoint
+    replay = Replay(100, "observation", 2, slice_len=2)
+    replay.add(torch.zeros(5, 3), torch.zeros(5), torch.zeros(5), torch.zeros(5), torch.zeros(5))
+    third = save_checkpoint(root, agent, replay, {"env_step": 30, "episode": 3})  # keep defaults to 1
+    assert sorted(p.name for p in root.iterdir()) == sorted([third.name, "latest"])
+    assert (root / "latest").read_text() == third.name
+    assert checkpoint_dirs(root) == [third]
+
+
 @pytest.fixture
 def synthetic(tmp_path: Path) -> Path:
     return make_run(

@@ -21,7 +21,7 @@ from tensordict import TensorDict
 from torch import nn
 
 from embody.agents.dreamerv2.behavior import Behavior
-from embody.agents.dreamerv2.world_model import WorldModel, sample_straight_through
+from embody.agents.dreamerv2.world_model import WorldModel, sample_onehot, sample_straight_through
 from embody.envs.torchrl import make_env
 from embody.training.checkpoint import load_checkpoint, save_checkpoint
 from embody.training.episode import Episode, play
@@ -336,3 +336,36 @@ def test_imagination_step_samples_and_scores_the_actors_action_by_hand() -> None
     assert len({tuple(row.tolist()) for row in feats[1]}) > 1  # each trajectory draws its own samples
     _, _, metrics = beh.objective(feats, logp, ent, torch.zeros(N, dtype=torch.bool))
     assert set(metrics) == {"actor_loss", "critic_loss", "actor_entropy", "imag_return", "imag_reward"}
+
+
+def test_world_model_objective_terms_and_total_by_hand() -> None:
+    # Heads replaced by constants, so that every term is hand arithmetic. B=2, T=3, a 4-dim observation of 0.5.
+    cfg = config(
+        image_scale=1.0, reward_scale=3.0, discount_scale=5.0, kl_scale=0.5, kl_free=1.0, kl_balance=0.8
+    )
+    torch.manual_seed(0)
+    wm = WorldModel(cfg, "observation", (4,), 24)
+    B, T, N = 2, 3, 6
+    wm.heads = lambda feat: (torch.full((N, 4), 1.5), torch.full((N,), 3.0), torch.zeros(N))
+    S, K = wm.rssm.stoch, wm.rssm.classes
+    logits = torch.zeros(B, T, S, K)  # posterior = prior: the KL is 0, below the free 1 nat
+    total, metrics = wm.objective(
+        torch.full((B, T, 4), 0.5), torch.zeros(B, T, 8), logits, logits.clone(), torch.ones(B, T),
+        torch.zeros(B, T),
+    )  # fmt: skip
+    # image: ½·(1.5 − 0.5)² summed over the 4 dims = 2, the same on every row. reward: ½·(3 − 1)² = 2.
+    # discount: BCE of logit 0 = ln 2. kl: 0.8·max(0, 1) + 0.2·max(0, 1) = 1 (free nats).
+    assert set(metrics) == {"model_loss", "rec_loss", "reward_loss", "discount_loss", "kl_loss", "kl"}
+    assert metrics["rec_loss"].item() == pytest.approx(2.0)
+    assert metrics["reward_loss"].item() == pytest.approx(2.0)
+    assert metrics["discount_loss"].item() == pytest.approx(math.log(2.0))
+    assert metrics["kl_loss"].item() == pytest.approx(1.0) and metrics["kl"].item() == pytest.approx(0.0)
+    assert total.item() == pytest.approx(1.0 * 2.0 + 3.0 * 2.0 + 5.0 * math.log(2.0) + 0.5 * 1.0)
+
+
+def test_sample_onehot_inverse_cdf_and_its_rounding_guard() -> None:
+    # (1, 3, 2): three categoricals of two classes, 0.3 each. u below, at and above the first class's CDF, and
+    # u = 0.9 above the whole CDF of 0.6 (what float rounding of a sum below 1 can give): the last class.
+    probs = torch.full((1, 3, 2), 0.3)
+    u = torch.tensor([0.1, 0.3, 0.9]).reshape(1, 3, 1)
+    assert sample_onehot(probs, u).tolist() == [[[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]]
