@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from embody.analysis.energy import damping_share
-from embody.recipe import read_raw, validate
+from embody.recipe import validate
+from embody.recipe_source import read_raw
 from embody.sim.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]

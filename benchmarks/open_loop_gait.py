@@ -13,7 +13,8 @@ import argparse
 from dataclasses import dataclass
 from pathlib import Path
 
-from embody.recipe import read_raw, validate
+from embody.recipe import validate
+from embody.recipe_source import read_raw
 from embody.sim.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]

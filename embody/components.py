@@ -3,6 +3,7 @@ and the lifecycle hooks. The core reads a body only through `BodyParts`, never b
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
 import mujoco
@@ -98,12 +99,12 @@ class Component:
         """Called at the start of every episode, after the standing pose is set and before it is observed."""
 
 
-class Body(Component):
+class Body(Component, ABC):
     """A body builds its kinematic tree and declares its parts."""
 
+    @abstractmethod
     def build(self, spec: mujoco.MjSpec) -> BodyParts:
         """Add the body to `spec.worldbody` and declare its parts."""
-        raise NotImplementedError
 
     def standing_pose(self, model: mujoco.MjModel, qpos: np.ndarray, slope: float) -> None:
         """Set the joint angles of standing on ground of `slope` radians (positive ascends) into `qpos`.
@@ -111,31 +112,31 @@ class Body(Component):
         The root's height is set afterwards, so that the feet just touch the ground."""
 
 
-class Actuator(Component):
+class Actuator(Component, ABC):
     """An actuator adds one MuJoCo actuator per side at its mounts and says what each of its levels does."""
 
+    @abstractmethod
     def build(self, ctx: BuildContext) -> list[str]:
         """Add the actuators; return their names, right side first."""
-        raise NotImplementedError
 
     def describe(self, level: float) -> str:
         """What `level` does, in words, for the action table (e.g. 'knee extension')."""
         return "push" if level > 0 else "pull" if level < 0 else "off"
 
 
-class Terrain(Component):
+class Terrain(Component, ABC):
     """A terrain adds the ground and knows its height and normal."""
 
     ground: str = "ground"
 
+    @abstractmethod
     def build(self, spec: mujoco.MjSpec) -> None:
         """Add the ground geoms."""
-        raise NotImplementedError
 
+    @abstractmethod
     def height(self, x: float) -> float:
         """Ground height below world position x."""
-        raise NotImplementedError
 
+    @abstractmethod
     def normal(self) -> tuple[float, float, float]:
         """The ground's unit normal."""
-        raise NotImplementedError

@@ -1,4 +1,6 @@
-"""Recipes: YAML files validated by pydantic, with `extends:` base recipes and command-line overrides.
+"""Recipes: the pydantic model of a recipe, its validation with one-line errors, and load/dump.
+
+The raw YAML, `extends:` and `--set` live in `recipe_source`; the editors' JSON Schema in `recipe_schema`.
 
 The component sections are unions over the registered types, built after the plugins load, so that a plugin's
 types validate like built-in ones and appear in the JSON Schema.
@@ -19,6 +21,7 @@ from pydantic import AfterValidator, BaseModel, Field, ValidationError, create_m
 
 from embody.config import StrictModel
 from embody.errors import RecipeError, UserError, did_you_mean, unknown
+from embody.recipe_source import apply_overrides, read_raw
 from embody.registry import Registry, registry
 from embody.rundir import check_name
 
@@ -127,144 +130,6 @@ def recipe_model() -> type[BaseModel]:
         else:
             fields[section] = (union, ...)
     return create_model("Recipe", __base__=Strict, **fields)
-
-
-def _editor_schema(node: Any, partial: bool) -> Any:
-    """A copy of pydantic's schema for editors: unions as anyOf (a component may leave its `type` to its key);
-    with `partial`, no field required, every field nullable (null deletes) and every $ref to the partial defs."""
-    if isinstance(node, list):
-        return [_editor_schema(v, partial) for v in node]
-    if not isinstance(node, dict):
-        return node
-    out: dict[str, Any] = {}
-    for key, value in node.items():
-        if key == "discriminator" or (partial and key == "required"):
-            continue
-        if key == "oneOf":
-            key = "anyOf"
-        if key == "$ref" and partial:
-            value = f"{value}Partial"
-        elif key == "properties" and partial:
-            value = {k: _nullable(_editor_schema(v, partial)) for k, v in value.items()}
-        elif key == "additionalProperties" and partial and isinstance(value, dict):
-            value = _nullable(_editor_schema(value, partial))
-        else:
-            value = _editor_schema(value, partial)
-        out[key] = value
-    return out
-
-
-def _nullable(schema: dict[str, Any]) -> dict[str, Any]:
-    return {"anyOf": [schema, {"type": "null"}]}
-
-
-def json_schema() -> dict[str, Any]:
-    """The JSON Schema of recipe files for editors, with the installed plugins' types.
-
-    A recipe with `extends:` is partial: it may leave out any field (its base recipe gives it) and set one to
-    null to delete it. A recipe without `extends:` must be complete. `embody validate` remains the full check
-    (mounts, cross-field rules, finite numbers), which a JSON Schema cannot express."""
-    full = recipe_model().model_json_schema()
-    defs = full.pop("$defs", {})
-    out_defs = {name: _editor_schema(d, False) for name, d in defs.items()}
-    out_defs.update({f"{name}Partial": _editor_schema(d, True) for name, d in defs.items()})
-    out_defs["Recipe"] = _editor_schema(full, False)
-    partial = _editor_schema(full, True)
-    partial["properties"]["extends"] = {
-        "type": "string",
-        "description": "base recipe, a path relative to this file; this recipe is deep-merged over it",
-    }
-    out_defs["RecipePartial"] = partial
-    return {
-        "$schema": "https://json-schema.org/draft/2020-12/schema",
-        "title": "embody recipe",
-        "type": "object",
-        "if": {"required": ["extends"]},
-        "then": {"$ref": "#/$defs/RecipePartial"},
-        "else": {"$ref": "#/$defs/Recipe"},
-        "$defs": out_defs,
-    }
-
-
-def _read_yaml(path: Path) -> dict[str, Any]:
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise RecipeError(f"{path}: file not found") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise RecipeError(f"{path}{where}: invalid YAML: {problem}") from None
-    if data is None:
-        return {}
-    if not isinstance(data, dict):
-        raise RecipeError(f"{path}: a recipe must be a mapping, got {type(data).__name__}")
-    return data
-
-
-def merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    """Deep-merge `over` into a copy of `base`: mappings merge, anything else replaces, null deletes.
-
-    A mapping that names another `type` replaces the base's: the old type's fields mean nothing to the new one."""
-    out = copy.deepcopy(base)
-    for key, value in over.items():
-        if value is None:
-            out.pop(key, None)
-        elif isinstance(value, dict) and isinstance(out.get(key), dict) and not _retyped(out[key], value):
-            out[key] = merge(out[key], value)
-        else:
-            out[key] = copy.deepcopy(value)
-    return out
-
-
-def read_raw(path: str | Path, _chain: tuple[Path, ...] = ()) -> dict[str, Any]:
-    """Read a recipe file and its `extends:` chain (paths relative to the file naming them), merged."""
-    path = Path(path).resolve()
-    if path in _chain:
-        cycle = " -> ".join(p.name for p in (*_chain, path))
-        raise RecipeError(f"{_chain[0]}: cyclic extends: {cycle}")
-    data = _read_yaml(path)
-    base = data.pop("extends", None)
-    if base is None:
-        return data
-    if not isinstance(base, str):
-        raise RecipeError(f"{path}: extends: expected a file path, got {base!r}")
-    base_path = (path.parent / base).resolve()
-    if not base_path.exists():
-        raise RecipeError(f"{path}: extends: '{base}' not found (looked for {base_path})")
-    return merge(read_raw(base_path, (*_chain, path)), data)
-
-
-def apply_overrides(raw: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
-    """Apply `a.b.c=value` overrides; values are parsed as YAML (`2.5`, `true`, `[1, 2]`)."""
-    out = copy.deepcopy(raw)
-    for item in overrides:
-        key, sep, text = item.partition("=")
-        if not sep or not key:
-            raise RecipeError(f"--set {item!r}: expected KEY=VALUE, e.g. rewards.forward_velocity.target=2.5")
-        *parents, leaf = key.split(".")
-        node = out
-        for part in parents:
-            node = node.setdefault(part, {})
-            if not isinstance(node, dict):
-                raise RecipeError(f"--set {item!r}: '{part}' is not a mapping")
-        try:
-            value = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-            raise RecipeError(f"--set {item!r}: the value is not valid YAML: {problem}") from None
-        if leaf == "type" and _retyped(node, {"type": value}):
-            node.clear()  # `observation.type=state` drops the pixel fields with the pixel type
-        node[leaf] = value
-    return out
-
-
-def _retyped(base: dict[str, Any], over: dict[str, Any]) -> bool:
-    """Whether `over` changes the component type that `base` names."""
-    return "type" in over and "type" in base and over["type"] != base["type"]
 
 
 def _check_types(raw: dict[str, Any], reg: Registry) -> list[str]:

@@ -13,7 +13,8 @@ import mujoco
 import numpy as np
 from conftest import PRESETS
 
-from embody.recipe import read_raw, validate
+from embody.recipe import validate
+from embody.recipe_source import read_raw
 from embody.sim.simulation import Simulation
 
 ALL_PRESETS = [

@@ -86,7 +86,8 @@ LAYERS = [
         "embody.rewards",
         "embody.builtins",
     ),
-    ("embody.training.config", "embody.agents.dreamerv2.config", "embody.recipe"),  # what a recipe holds
+    ("embody.training.config", "embody.agents.dreamerv2.config", "embody.recipe_source", "embody.recipe"),
+    ("embody.recipe_schema",),  # what a recipe holds, read and described
     ("embody.sim",),
     ("embody.envs",),
     ("embody.agents",),

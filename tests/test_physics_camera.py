@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from physics_survey import PRESETS
 
-from embody.recipe import read_raw, validate
+from embody.recipe import validate
+from embody.recipe_source import read_raw
 from embody.sim.compose import CAMERA
 from embody.sim.simulation import Simulation
 

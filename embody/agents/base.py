@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from torch import Tensor
 
 
-class Agent:
+class Agent(ABC):
     """An agent acts on observations and learns from replayed batches.
 
     `capabilities` names the optional methods an agent has, so the evaluation asks instead of probing:
@@ -18,22 +19,22 @@ class Agent:
     capabilities: frozenset[str] = frozenset()
     sequence_shape: tuple[int, int] | None = None  # (batch size, sequence length) of `update` batches; None: no learning
 
-    def reset(self) -> None:
+    def reset(self) -> None:  # noqa: B027 (a no-op default: a policy without recurrent state keeps it)
         """Start a new episode (clear any recurrent state)."""
 
+    @abstractmethod
     def act(self, obs: Tensor, explore: bool = True) -> Tensor:
         """A one-hot action for one observation."""
-        raise NotImplementedError
 
+    @abstractmethod
     def update(self, batch: Any) -> dict[str, Any]:
         """One learning step on a replayed (B, T) batch; returns its metrics as numbers or 0-d tensors (the
         loop sums them where they are and reads them once per log interval, so no update waits on the host)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def state_dict(self) -> dict[str, Any]:
         """Everything a checkpoint must hold to resume this agent exactly."""
-        raise NotImplementedError
 
+    @abstractmethod
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore what `state_dict` returned."""
-        raise NotImplementedError

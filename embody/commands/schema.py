@@ -18,7 +18,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print or write the schema."""
-    from embody.recipe import json_schema
+    from embody.recipe_schema import json_schema
 
     text = json.dumps(json_schema(), indent=2)
     if args.output:
