@@ -1,8 +1,10 @@
 """Open-loop gaits: can each body walk with its paper's action set, without any learning?
 
 For each preset, each of the 12 mirrored action pairs (an action and the one with the legs swapped) is
-alternated, each held for 0.15-0.5 s, for 10 s from the standing pose. Prints the best pairs by forward
-distance among those upright (pelvis at or above z0 = 0.7 m) at least 80 % of the time, with the actuator work.
+alternated, each held for 0.05-0.5 s (a gait period of 0.1-1 s), for 10 s from the standing pose. Prints the
+best pairs by forward distance among those upright (pelvis at or above z0 = 0.7 m) at least 80 % of the time,
+with the actuator work.
+Exits 1 if one of the paper's four presets has no such gait moving 2 m forward (the ablations are reported only).
 
     python benchmarks/open_loop_gait.py [PRESET ...] [--top 3]
 """
@@ -18,16 +20,14 @@ from embody.recipe_source import read_raw
 from embody.sim.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
+PAPER = ["passive_walk", "passive_run", "torque_walk", "torque_run"]
 PRESETS = [
-    "passive_walk",
-    "passive_run",
-    "torque_walk",
-    "torque_run",
+    *PAPER,
     "ablations/backdrivable_no_springs",
     "ablations/passive_no_joint_springs",
     "ablations/springs_servo_hip",
 ]
-HOLDS = [0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]  # seconds each action of the pair is held
+HOLDS = [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]  # seconds each action of the pair is held
 DURATION = 10.0
 Z0 = 0.7
 UPRIGHT = 0.8
@@ -99,10 +99,11 @@ def main() -> int:
                 f"  actions {g.pair[0]:2d}/{g.pair[1]:2d} held {g.hold:.2f} s: {g.distance:6.2f} m forward, "
                 f"upright {g.upright:4.0%}, energy {g.energy_kj:6.2f} kJ"
             )
-        if not upright or upright[0].distance < 2.0:
+        # The bar is for the paper's bodies; an ablation that cannot walk open-loop is a finding, not a failure.
+        if name in PAPER and (not upright or upright[0].distance < 2.0):
             failed.append(name)
     if failed:
-        print("no upright gait moving 2 m forward in 10 s:", ", ".join(failed))
+        print("paper presets with no upright gait moving 2 m forward in 10 s:", ", ".join(failed))
     return 1 if failed else 0
 
 

@@ -7,7 +7,9 @@ import itertools
 import mujoco
 import numpy as np
 import pytest
-from conftest import PAPER_PRESETS, composed
+from conftest import PAPER_PRESETS, composed, preset
+
+from embody.sim.compose import build
 
 TABLE1 = {  # body: (length from its joint to the next [m], mass [kg], pitch inertia [kg·m²])
     "femur": (0.345, 1.4, 1.1e-2),
@@ -64,7 +66,8 @@ def test_layout(name: str) -> None:
 
 @pytest.mark.parametrize("name", ["passive_walk", "passive_run"])
 def test_passive_model_elements(name: str) -> None:
-    m = composed(name).model
+    # Built afresh: other tests step the cached model, and the slack-wire switch rewrites its tendon damping.
+    m = build(preset(name)).model
     for side in "rl":
         assert m.dof_armature[_dof(m, f"hip_{side}")] == pytest.approx(1.22e-2)
         assert m.jnt_stiffness[m.joint(f"ankle_{side}").id] == pytest.approx(100)
@@ -103,8 +106,6 @@ def test_levels_match_tables_3_and_4() -> None:
 
 
 def test_run_presets_only_change_the_target() -> None:
-    from conftest import preset
-
     for body in ("passive", "torque"):
         walk, run = preset(f"{body}_walk"), preset(f"{body}_run")
         assert walk.rewards["forward_velocity"].target == 1.5

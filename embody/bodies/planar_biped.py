@@ -62,7 +62,7 @@ class PlanarBipedConfig(ComponentConfig):
         Literal["hip", "knee", "ankle", "foot"],
         tuple[Annotated[float, Field(ge=-180, le=180)], Annotated[float, Field(ge=-180, le=180)]],
     ] = {
-        "hip": (-60.0, 100.0),
+        "hip": (-30.0, 50.0),
         "knee": (0.0, 140.0),
         "ankle": (-50.0, 40.0),
         "foot": (-40.0, 60.0),
