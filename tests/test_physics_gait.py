@@ -26,7 +26,9 @@ def test_an_open_loop_pair_walks_two_metres_forward_upright(name: str) -> None:
     raw["control"] = {**raw["control"], "reset_noise": 0.0, "terminate_on_fall": False}
     sim = Simulation(validate(raw, name))
     try:
-        gaits = [olg.run_gait(sim, pair, hold) for pair in olg.mirrored_pairs(sim) for hold in (0.2, 0.3, 0.45)]
+        gaits = [
+            olg.run_gait(sim, pair, hold) for pair in olg.mirrored_pairs(sim) for hold in (0.2, 0.3, 0.45)
+        ]
     finally:
         sim.close()
     walking = [g for g in gaits if g.upright >= olg.UPRIGHT and g.distance >= 2.0]
