@@ -36,7 +36,8 @@ class Survey:
     foot_penetration: list[float] = field(
         default_factory=list
     )  # deepest foot contact per substep in contact [m]
-    peak_force: float = 0.0  # largest normal force of any one ground contact [N]
+    peak_force: float = 0.0  # largest total normal force of the ground on the body in one substep [N]
+    peak_contact: float = 0.0  # largest normal force of any one ground contact [N]
     upright_non_foot: list[str] = field(
         default_factory=list
     )  # geoms other than feet touching, pelvis > 0.5 m
@@ -44,11 +45,14 @@ class Survey:
     finite: bool = True
 
 
-def normal_forces(data: mujoco.MjData) -> np.ndarray:
-    """Normal force of each contact: with pyramidal cones, the sum of its facet forces."""
-    n = data.ncon
-    adr, dim = data.contact.efc_address[:n], data.contact.dim[:n]
-    return np.array([data.efc_force[a : a + 2 * (k - 1)].sum() for a, k in zip(adr, dim, strict=True)])
+def normal_forces(model: mujoco.MjModel, data: mujoco.MjData, contacts: np.ndarray) -> np.ndarray:
+    """Normal force of each listed contact, in its contact frame (MuJoCo's own mj_contactForce)."""
+    out, wrench = np.zeros(len(contacts)), np.zeros(6)
+    for j, i in enumerate(contacts):
+        if data.contact.efc_address[i] >= 0:  # a contact in its margin gap has no constraint row
+            mujoco.mj_contactForce(model, data, int(i), wrench)
+            out[j] = wrench[0]
+    return out
 
 
 def state_recipe(name: str):
@@ -90,7 +94,9 @@ def survey(name: str, episodes: int = 10, steps: int = 500) -> Survey:
                 foot = on_ground & np.isin(other, list(feet))
                 if foot.any():
                     out.foot_penetration.append(float(-d.contact.dist[:n][foot].min()))
-                out.peak_force = max(out.peak_force, float(normal_forces(d)[on_ground].max(initial=0.0)))
+                forces = normal_forces(m, d, np.flatnonzero(on_ground))
+                out.peak_force = max(out.peak_force, float(forces.sum()))  # all of the ground's push at once
+                out.peak_contact = max(out.peak_contact, float(forces.max(initial=0.0)))
                 if d.xpos[pelvis, 2] > 0.5:
                     out.upright_non_foot += [m.geom(g).name for g in other[on_ground & ~foot]]
             if not np.isfinite(d.qpos).all():
@@ -98,3 +104,18 @@ def survey(name: str, episodes: int = 10, steps: int = 500) -> Survey:
                 return out
         out.warnings += sum(int(w.number) for w in d.warning)
     return out
+
+
+if __name__ == "__main__":  # the table of docs/physics.md: python tests/physics_survey.py
+    print(
+        "| preset | foot penetration max / p99 (mm) | peak ground force, summed / one contact (× body weight) |"
+    )
+    print("|---|---|---|")
+    for preset_name in ALL_PRESETS:
+        s = survey(preset_name)
+        pen = np.asarray(s.foot_penetration) * 1000
+        flag = "" if s.finite and s.warnings == 0 else f" ({s.warnings} warnings, finite {s.finite})"
+        print(
+            f"| {preset_name} | {pen.max():.1f} / {np.percentile(pen, 99):.2f} | "
+            f"{s.peak_force / s.weight:.0f} / {s.peak_contact / s.weight:.0f}{flag} |"
+        )

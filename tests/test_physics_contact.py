@@ -9,17 +9,23 @@ import numpy as np
 import pytest
 from physics_survey import ALL_PRESETS, simulation, state_recipe, survey
 
-STIFFNESS = 2e5  # the slope's default ground stiffness [N/m] (docs/physics.md)
+STIFFNESS = 1e6  # the slope's default ground stiffness [N/m] (docs/physics.md)
 
 
-# Every preset that stands unaided (without its ankle spring the passive model folds at the ankle).
-STANDING = [n for n in ALL_PRESETS if n != "ablations/passive_no_joint_springs"]
+# Every preset that stands unaided: without its ankle spring the passive model folds at the ankle, and the
+# spring-less back-drivable model sinks onto its knees with its free toes still rocking after 3 s.
+STANDING = [
+    n
+    for n in ALL_PRESETS
+    if n not in ("ablations/passive_no_joint_springs", "ablations/backdrivable_no_springs")
+]
 
 
 @pytest.mark.parametrize("name", STANDING)
 def test_a_static_load_sinks_every_body_by_load_over_stiffness(name: str) -> None:
     """Standing still for 3 s: each foot contact's force over its depth is the terrain's stiffness, whatever
-    the body's inertia (MuJoCo's own scale weighs the torque model's ankle 20x heavier than the passive one's)."""
+    the body's inertia (MuJoCo's own scale weighs the torque model's ankle 20x heavier than the passive one's).
+    At rest the damper carries nothing, so the implicit law's f = k·p + c·ṗ' is k·p."""
     assert state_recipe(name).terrain.stiffness == STIFFNESS
     sim = simulation(name)
     m, d, c = sim.model, sim.data, sim.composed
@@ -32,7 +38,7 @@ def test_a_static_load_sinks_every_body_by_load_over_stiffness(name: str) -> Non
     for i in range(d.ncon):
         mujoco.mj_contactForce(m, d, i, force)
         loads.append(force[0])
-        if -d.contact.dist[i] > 2e-5:
+        if -d.contact.dist[i] > 2e-6:  # 2 µm: the stiff ground sinks ~10 µm under a foot
             ratios.append(force[0] / -d.contact.dist[i])
     weight = float(m.body_subtreemass[0]) * -m.opt.gravity[2]
     assert sum(loads) == pytest.approx(weight, rel=0.02)  # nearly at rest, on its feet
@@ -54,13 +60,14 @@ def test_only_the_feet_touch_the_ground_while_upright(name: str) -> None:
     assert s.upright_non_foot == []
 
 
-# Measured on the committed contact law (2e5 N/m, 300 N·s/m, d 0.2), 10 seeds x 500 random actions; see
-# docs/physics.md. The light feet of the back-drivable models whip into the ground at up to 5 m/s, 5 mm per
-# 1 ms substep before any contact force can act; the limits below are the issue's, and these presets miss them.
+# Measured on the committed contact law (1e6 N/m, 800 N·s/m, implicit), 10 seeds x 500 random actions; see
+# docs/physics.md. Both misses are feet of fallen bodies (pelvis below 0.3 m) whose spring-less toes whip into the
+# ground: at 15 m/s a toe goes 15 mm deep within one 1 ms substep, before MuJoCo reports any contact to push back.
 PENETRATION_MISSES = {
-    "ablations/backdrivable_no_springs": "toe whips: max 13.3 mm, p99 3.1 mm",
-    "ablations/passive_no_joint_springs": "toe whips: max 10.8 mm",
+    "ablations/backdrivable_no_springs": "toe whips at up to 15 m/s: max 15.4 mm (p99 2.4 mm passes)",
+    "ablations/passive_no_joint_springs": "toe whips of a fallen body: max 11.9 mm (p99 1.7 mm passes)",
 }
+FORCE_MISS = "impacts of the legs at 2-7 m/s: summed 1-ms ground force 40-150 x body weight, see docs"
 
 
 @pytest.mark.parametrize(
@@ -75,19 +82,13 @@ PENETRATION_MISSES = {
 def test_feet_sink_at_most_10_mm(name: str) -> None:
     pen = np.asarray(survey(name).foot_penetration)
     assert pen.max() <= 0.010, f"max {pen.max() * 1000:.1f} mm"
-    assert np.percentile(pen, 99) <= 0.0031, f"p99 {np.percentile(pen, 99) * 1000:.2f} mm"
+    assert np.percentile(pen, 99) <= 0.003, f"p99 {np.percentile(pen, 99) * 1000:.2f} mm"
 
 
 @pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(
-            n,
-            marks=pytest.mark.xfail(strict=True, reason="1-ms impact peaks of 26-65 x body weight, see docs"),
-        )
-        for n in ALL_PRESETS
-    ],
+    "name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=FORCE_MISS)) for n in ALL_PRESETS]
 )
 def test_peak_ground_force_is_at_most_20_body_weights(name: str) -> None:
+    """The ground's whole push on the body in one substep: every ground contact's normal force, summed."""
     s = survey(name)
     assert s.peak_force <= 20 * s.weight, f"{s.peak_force / s.weight:.1f} x body weight"

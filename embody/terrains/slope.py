@@ -2,13 +2,19 @@
 
 A negative angle descends as x grows; 0 is level ground.
 
-The slope also owns the contact model: a ground of absolute stiffness [N/m] and damping [N·s/m], the same for
-every body. MuJoCo's soft contact is defined per unit mass: the constraint's regulariser is R = (1-d)/d times the
-touching body's inverse weight at qpos0 (`body_invweight0`), so one `solref` is stiff under a heavy servo leg and
-soft under a light foot. Giving each geom that can touch the ground the reference acceleration k·(1-d)·w and
-b·(1-d)·w, with w its body's inverse weight, cancels that factor: a static load F sinks every body F/k into the
-ground (the test measures it). The geoms get priority over the ground, so these values and the ground's friction
-decide every ground contact.
+The slope also owns the contact model: a ground of absolute stiffness k [N/m] and damping c [N·s/m], the same
+for every body, integrated implicitly. Each ground contact pushes f = max(0, k·p + c·ṗ') along its normal, with p
+the depth at the start of the substep and ṗ' the sinking rate at its end, solved jointly with the whole body's
+dynamics (backward Euler in the damper), so a 83 g toe and a 22.83 kg·m² servo leg meet the same ground and
+neither can make the contact unstable, however stiff.
+
+MuJoCo's soft contact solves J·a + R·f = a_ref. Writing the law above in that form gives R = 1/(c·h) and
+a_ref = k·p/(c·h) - v/h (h the timestep, v the normal velocity): both fixed numbers, independent of the body.
+MuJoCo sets R = (1-d)/d times the contact's diagonal inverse weight, which is the touching body's inverse weight at
+qpos0 (`body_invweight0`, w), and a_ref = -B·v - K·d·r with B = -solref[1]/d and K = -solref[0]/d² for a
+constant impedance d. So each geom that can touch the ground gets d = x/(1+x) with x = w·c·h, and
+solref = (-k·d/(c·h), -d/h). A static load F sinks every body F/k (the test measures it). The geoms get priority
+over the ground, so these values and the ground's friction decide every ground contact.
 """
 
 from __future__ import annotations
@@ -21,6 +27,9 @@ from pydantic import Field
 
 from embody.components import ComponentConfig, Terrain
 
+STIFFNESS = 1e6  # [N/m]: a static load of 20 body weights on one toe sinks 1.2 mm (docs/physics.md)
+DAMPING = 800.0  # [N·s/m]: chosen by the screening in docs/physics.md
+
 
 class SlopeConfig(ComponentConfig):
     """Slope angle in degrees (negative descends) and the ground's sliding friction."""
@@ -28,10 +37,14 @@ class SlopeConfig(ComponentConfig):
     type: Literal["slope"] = "slope"
     angle: float = Field(0.0, ge=-30, le=30, description="[deg], negative descends")
     friction: float = Field(1.0, gt=0, le=10)
-    stiffness: float = Field(2e5, gt=0, le=1e8, description="ground contact stiffness [N/m], the same for every body")
-    damping: float = Field(300.0, ge=0, le=1e6, description="ground contact damping [N·s/m]")
-    impedance: float = Field(
-        0.2, gt=0, lt=1, description="MuJoCo solimp d (constant): the share of a contact solved as a hard one"
+    stiffness: float = Field(
+        STIFFNESS, gt=0, le=1e8, description="ground contact stiffness [N/m], every body"
+    )
+    damping: float = Field(
+        DAMPING,
+        gt=0,
+        le=1e6,
+        description="ground contact damping [N·s/m], on the end-of-substep sinking rate",
     )
 
 
@@ -71,20 +84,21 @@ class Slope(Terrain):
         """Give every geom that can touch the ground the absolute contact law (see the module docstring)."""
         c = self.config
         ground = model.geom("ground").id
-        k_scale, d = 1.0 - c.impedance, c.impedance
+        ch = c.damping * model.opt.timestep  # [kg]: the damper's share of the contact's effective mass
         for g in range(model.ngeom):
             if g == ground or not (
                 model.geom_contype[g] & model.geom_conaffinity[ground]
                 or model.geom_conaffinity[g] & model.geom_contype[ground]
             ):
                 continue
-            weight = float(model.body_invweight0[model.geom_bodyid[g], 0])  # translational [1/kg]
+            x = float(model.body_invweight0[model.geom_bodyid[g], 0]) * ch  # translational w [1/kg] times c·h
+            d = x / (1.0 + x)  # makes R = (1-d)/d·w equal 1/(c·h), whatever the body's w
             geom = spec.geom(model.geom(g).name)
             geom.priority = 1
             geom.condim = 3
             geom.friction = [c.friction, 0.005, 0.0001]
-            geom.solimp = [d, d, 0.001, 0.5, 2.0]
-            geom.solref = [-c.stiffness * k_scale * weight, -c.damping * k_scale * weight]
+            geom.solimp = [d, d, 0.001, 0.5, 2.0]  # constant impedance
+            geom.solref = [-c.stiffness * d / ch, -d / model.opt.timestep]
 
 
 def make_slope(config: SlopeConfig) -> Slope:
