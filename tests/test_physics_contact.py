@@ -61,11 +61,11 @@ def test_only_the_feet_touch_the_ground_while_upright(name: str) -> None:
 
 
 # Measured on the committed contact law (1e6 N/m, 800 N·s/m, implicit), 10 seeds x 500 random actions; see
-# docs/physics.md. Both misses are feet of fallen bodies (pelvis below 0.3 m) whose spring-less toes whip into the
+# docs/physics.md. Both misses are free toes of bodies already down (pelvis below 0.5 m) whipping into the
 # ground: at 15 m/s a toe goes 15 mm deep within one 1 ms substep, before MuJoCo reports any contact to push back.
 PENETRATION_MISSES = {
     "ablations/backdrivable_no_springs": "toe whips at up to 15 m/s: max 15.4 mm (p99 2.4 mm passes)",
-    "ablations/passive_no_joint_springs": "toe whips of a fallen body: max 11.9 mm (p99 1.7 mm passes)",
+    "ablations/passive_no_joint_springs": "toes of a fallen body at 4-7 m/s: max 11.9 mm (p99 1.7 mm passes)",
 }
 FORCE_MISS = "impacts of the legs at 2-7 m/s: summed 1-ms ground force 40-150 x body weight, see docs"
 
