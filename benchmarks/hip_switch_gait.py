@@ -36,7 +36,9 @@ class Rule:
     upright: float  # fraction of control steps with the pelvis at or above Z0
 
 
-def episode(sim: Simulation, pair: tuple[int, int], threshold: float, seed: int) -> tuple[float, float, float]:
+def episode(
+    sim: Simulation, pair: tuple[int, int], threshold: float, seed: int
+) -> tuple[float, float, float]:
     """One episode of the rule: (return, distance, upright fraction)."""
     hip = list(sim.parts.angles).index("hip")
     # The angles diagnostic lists each side's angles in SIDES order; level i drives the right leg.

@@ -36,11 +36,16 @@ BODIES = {"passive": "presets/state/passive_walk.yaml", "torque": "presets/state
 COLOURS = {"passive": "tab:red", "torque": "tab:blue"}
 SLOPES = ["-5", "-3", "0", "3"]
 EVAL_EPISODES = 5
-TRAIN_RATIO = 32.0
+TRAIN_RATIO = 48.0
+# The same for both bodies. DreamerV2's Atari learning rates (actor 4e-5) are tuned for 10^8 frames; at this
+# budget the actor barely moves in a few thousand updates.
+AGENT = ("agent.model_lr=3e-4", "agent.actor_lr=2e-4", "agent.critic_lr=2e-4")
 WHY = (
-    "At the shipped train_ratio 80 a 100k-step run is 10,000 tiny updates; this 2-core machine, shared with",
-    "other jobs, gave about 0.9 s per update per process (2.5 h per body). 32 (4,000 updates) fits the",
-    "90-minute budget; the agent size stays tiny for the same reason.",
+    "A tiny state update took about 0.7 s per process on this 2-core machine under load (0.5 s less loaded):",
+    "the shipped train_ratio 80 (10,000 updates) would take 1.5-2 h per body. 48 (6,000 updates) fits the",
+    "90-minute budget with evaluation; the agent size stays tiny for the same reason. The learning rates",
+    "are raised from DreamerV2's Atari values (model 2e-4, actor 4e-5, critic 1e-4), which are tuned for",
+    "10^8 frames, to 3e-4, 2e-4 and 2e-4; the same for both bodies.",
 )
 
 
@@ -64,7 +69,13 @@ def _train(args: argparse.Namespace) -> dict[str, float]:
 
 def _overrides(args: argparse.Namespace) -> list[str]:
     """The same overrides for both bodies: the replay ratio, then the user's."""
-    return [f"train.train_ratio={args.train_ratio}", *args.set]
+    return [f"train.train_ratio={args.train_ratio}", *AGENT, *args.set]
+
+
+def _commit() -> str:
+    return subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.strip()
 
 
 def _env() -> dict[str, str]:
@@ -99,7 +110,9 @@ def _row(run: RunDir, wall_s: float) -> dict[str, float]:
     with run.eval_summary.open(newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if float(r["slope"]) == 0]
     episodes = [load_npz(p) for p in run.eval_slopes()[0.0]]
-    periods = [gait.gait_period(gait.foot_strikes(e["contacts"][:, 0]), recipe.control.dt).mean_s for e in episodes]
+    periods = [
+        gait.gait_period(gait.foot_strikes(e["contacts"][:, 0]), recipe.control.dt).mean_s for e in episodes
+    ]
     return {
         "return": float(np.mean([float(r["return"]) for r in rows])),
         "distance_m": float(np.mean([float(r["distance"]) for r in rows])),
@@ -108,7 +121,9 @@ def _row(run: RunDir, wall_s: float) -> dict[str, float]:
         "positive_work_kj": float(np.mean([float(r["positive_work_kj"]) for r in rows])),
         "period_s": float(np.nanmean(periods)) if np.isfinite(periods).any() else float("nan"),
         "wall_min": _run_minutes(run) if run.done.exists() else wall_s / 60,
-        "updates": float(json.loads(run.done.read_text()).get("updates", "nan")) if run.done.exists() else float("nan"),
+        "updates": float(json.loads(run.done.read_text()).get("updates", "nan"))
+        if run.done.exists()
+        else float("nan"),
     }
 
 
@@ -127,7 +142,9 @@ def _figures(runs: dict[str, RunDir], results: Path) -> None:
     plt.close(fig)
     for body, run in runs.items():
         data = load_npz(run.snapshots)
-        fig = media.snapshot_strip(data["frames"], float(data["dt"]), title=f"{body}: learned gait, level ground")
+        fig = media.snapshot_strip(
+            data["frames"], float(data["dt"]), title=f"{body}: learned gait, level ground"
+        )
         fig.savefig(results / f"gait_{body}.png", dpi=100)
         plt.close(fig)
 
@@ -156,7 +173,7 @@ def main() -> None:
     args.results.mkdir(parents=True, exist_ok=True)
     agent = load(ROOT / BODIES["passive"], _overrides(args)).agent
     train = load(ROOT / BODIES["passive"], _overrides(args)).train
-    settings = (f"agent: {agent.type} size {agent.size}; train: {args.steps} env steps, "
+    settings = (f"agent: {agent.type} size {agent.size}, {agent.model_dump(exclude_defaults=True, exclude={'type', 'size'})}; train: {args.steps} env steps, "
                 f"{train.model_dump(exclude_defaults=True, exclude={'steps'})}; one process and one torch thread per body. "
                 f"Why: {' '.join(line.strip('# ') for line in WHY)}")  # fmt: skip
     print(settings, flush=True)
@@ -172,7 +189,7 @@ def main() -> None:
     print(f"benchmark wall time: {total:.0f} min")
     (args.results / "walk_from_state.md").write_text(
         f"{table}\n\nSettings: {settings}.\n\nBenchmark wall time: {total:.0f} min "
-        f"(`python benchmarks/walk_from_state.py --steps {args.steps}`).\n"
+        f"(`python benchmarks/walk_from_state.py --steps {args.steps}`, commit {_commit()}).\n"
     )
 
 
