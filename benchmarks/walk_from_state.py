@@ -39,13 +39,15 @@ EVAL_EPISODES = 5
 TRAIN_RATIO = 48.0
 # The same for both bodies. DreamerV2's Atari learning rates (actor 4e-5) are tuned for 10^8 frames; at this
 # budget the actor barely moves in a few thousand updates.
-AGENT = ("agent.model_lr=3e-4", "agent.actor_lr=2e-4", "agent.critic_lr=2e-4")
+AGENT = ("agent.model_lr=3e-4", "agent.actor_lr=2e-4", "agent.critic_lr=2e-4", "agent.return_norm=true")
 WHY = (
     "A tiny state update took about 0.7 s per process on this 2-core machine under load (0.5 s less loaded):",
     "the shipped train_ratio 80 (10,000 updates) would take 1.5-2 h per body. 48 (6,000 updates) fits the",
     "90-minute budget with evaluation; the agent size stays tiny for the same reason. The learning rates",
     "are raised from DreamerV2's Atari values (model 2e-4, actor 4e-5, critic 1e-4), which are tuned for",
-    "10^8 frames, to 3e-4, 2e-4 and 2e-4; the same for both bodies.",
+    "10^8 frames, to 3e-4, 2e-4 and 2e-4; the same for both bodies. Returns are normalised (agent.return_norm,",
+    "DreamerV3's): without it both bodies' policies collapsed onto a single action within 7,000-9,000 env",
+    "steps (entropy 3.1 -> 0.2 nats), because the paper's dense rewards make advantages ~100x the entropy bonus.",
 )
 
 

@@ -20,7 +20,7 @@ from dreamer_fixtures import config, synthetic_replay
 from tensordict import TensorDict
 from torch import nn
 
-from embody.agents.dreamerv2.behavior import Behavior
+from embody.agents.dreamerv2.behavior import Behavior, lambda_return
 from embody.agents.dreamerv2.world_model import WorldModel, sample_onehot, sample_straight_through
 from embody.envs.torchrl import make_env
 from embody.training.checkpoint import load_checkpoint, save_checkpoint
@@ -369,3 +369,32 @@ def test_sample_onehot_inverse_cdf_and_its_rounding_guard() -> None:
     probs = torch.full((1, 3, 2), 0.3)
     u = torch.tensor([0.1, 0.3, 0.9]).reshape(1, 3, 1)
     assert sample_onehot(probs, u).tolist() == [[[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]]
+
+
+def test_return_normalisation_divides_advantages_by_the_ema_of_the_return_range() -> None:
+    H, N = 3, 4
+    torch.manual_seed(0)
+    reward, cont, slow = 50 * torch.randn(H, N), torch.full((H, N), 0.9), 30 * torch.randn(H + 1, N)
+
+    def grads(return_norm: bool, calls: int) -> tuple[torch.Tensor, torch.Tensor]:
+        cfg = config(horizon=H, return_norm=return_norm)
+        beh = Behavior(cfg, 3)
+        beh.wm = SimpleNamespace()
+        beh.targets = lambda wm, feats: (reward, cont, slow)
+        for _ in range(calls):
+            logp, ent = torch.zeros(H, N, requires_grad=True), torch.zeros(H, N, requires_grad=True)
+            actor_loss, _, _ = beh.objective(
+                torch.zeros(H + 1, N, cfg.feat_size), logp, ent, torch.zeros(N, dtype=torch.bool)
+            )
+            actor_loss.backward()
+        return logp.grad, ent.grad
+
+    plain, plain_ent = grads(False, 1)
+    target = lambda_return(reward, slow[1:], 0.99 * cont, 0.95).flatten().double().numpy()
+    spread = float(np.percentile(target, 95) - np.percentile(target, 5))
+    assert spread > 1  # so the division shows
+    once, once_ent = grads(True, 1)
+    torch.testing.assert_close(once, plain / spread, rtol=1e-4, atol=1e-9)
+    torch.testing.assert_close(once_ent, plain_ent)  # the entropy bonus is not scaled: that is the point
+    twice, _ = grads(True, 2)  # the same batch again: the EMA of equal ranges stays the range
+    torch.testing.assert_close(twice, plain / spread, rtol=1e-4, atol=1e-9)

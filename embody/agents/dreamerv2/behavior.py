@@ -43,6 +43,7 @@ class Behavior(nn.Module):
         self.critic = glorot_init(mlp(cfg.feat_size, 1, units, layers))
         self.slow_critic = copy.deepcopy(self.critic).requires_grad_(False)
         self.updates = 0
+        self.register_buffer("return_scale", torch.zeros(()))  # 0: not yet measured (see return_norm)
         self.wm: WorldModel | None = None  # set by ``imagine`` (not a submodule); read by ``imagine_step``
 
     def imagine_step(self, feat: Tensor, h: Tensor, u_action: Tensor, u_state: Tensor) -> tuple[Tensor, ...]:
@@ -114,6 +115,8 @@ class Behavior(nn.Module):
             alive0 = 1.0 - is_terminal.float()
             weight = alive0 * torch.cumprod(torch.cat([torch.ones_like(disc[:1]), disc[:-1]]), 0)
             advantage = target - slow[:-1]
+            if cfg.return_norm:
+                advantage = advantage / self._return_scale(target).clamp(min=1.0)
         actor_loss = -(weight * (logp * advantage + cfg.actor_entropy * ent)).mean()
         with autocast(cfg.precision, feats.device):
             value = self.critic(feats[:-1]).squeeze(-1).float()
@@ -121,6 +124,13 @@ class Behavior(nn.Module):
         metrics = {"actor_loss": actor_loss, "critic_loss": critic_loss, "actor_entropy": ent.mean(),
                    "imag_return": target.mean(), "imag_reward": reward.mean()}  # fmt: skip
         return actor_loss, critic_loss, metrics
+
+    def _return_scale(self, target: Tensor) -> Tensor:
+        """Update and return the EMA of the imagined returns' 5-95 % range (the first batch sets it)."""
+        lo, hi = torch.quantile(target.flatten(), torch.tensor([0.05, 0.95], device=target.device))
+        scale = torch.where(self.return_scale > 0, 0.99 * self.return_scale + 0.01 * (hi - lo), hi - lo)
+        self.return_scale.copy_(scale)
+        return scale
 
     def step_slow_critic(self) -> None:
         """Count one update; copy the critic into the slow critic every ``slow_critic_update``."""

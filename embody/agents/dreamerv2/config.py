@@ -81,6 +81,11 @@ class DreamerV2Config(StrictModel):
     discount_lambda: float = Field(0.95, ge=0, le=1)
     horizon: int = Field(15, gt=0, le=1000)
     actor_entropy: float = Field(1e-3, ge=0)
+    # DreamerV3's return normalisation: advantages divided by max(1, S), S an EMA (decay 0.99) of the 5-95 %
+    # range of the imagined returns. Off is DreamerV2. Dense per-step rewards (the paper's, about -1.2 to 1
+    # every step) give returns ~100x an Atari game's clipped sparse ones, which leaves the entropy bonus
+    # negligible: the policy collapses onto one action within a few hundred updates.
+    return_norm: bool = False
     slow_critic_update: int = Field(100, gt=0)  # copy the critic into the slow target every N updates
 
     # Optimisation.
