@@ -36,18 +36,22 @@ BODIES = {"passive": "presets/state/passive_walk.yaml", "torque": "presets/state
 COLOURS = {"passive": "tab:red", "torque": "tab:blue"}
 SLOPES = ["-5", "-3", "0", "3"]
 EVAL_EPISODES = 5
-TRAIN_RATIO = 48.0
+TRAIN_RATIO = 64.0
 # The same for both bodies. DreamerV2's Atari learning rates (actor 4e-5) are tuned for 10^8 frames; at this
 # budget the actor barely moves in a few thousand updates.
-AGENT = ("agent.model_lr=3e-4", "agent.actor_lr=2e-4", "agent.critic_lr=2e-4", "agent.return_norm=true")
+AGENT = ("agent.model_lr=3e-4", "agent.actor_lr=2e-4", "agent.critic_lr=2e-4", "agent.return_norm=true",
+         "agent.actor_entropy=3e-2")  # fmt: skip
 WHY = (
-    "A tiny state update took about 0.7 s per process on this 2-core machine under load (0.5 s less loaded):",
-    "the shipped train_ratio 80 (10,000 updates) would take 1.5-2 h per body. 48 (6,000 updates) fits the",
-    "90-minute budget with evaluation; the agent size stays tiny for the same reason. The learning rates",
+    "A tiny state update with its env steps took about 0.4 s per process with both cores to the benchmark",
+    "(0.7 s when shared with other jobs): the shipped train_ratio 80 (10,000 updates) would leave no margin in",
+    "90 minutes. 64 (8,000 updates) fits with evaluation; the agent size stays tiny for the same reason. The learning rates",
     "are raised from DreamerV2's Atari values (model 2e-4, actor 4e-5, critic 1e-4), which are tuned for",
     "10^8 frames, to 3e-4, 2e-4 and 2e-4; the same for both bodies. Returns are normalised (agent.return_norm,",
     "DreamerV3's): without it both bodies' policies collapsed onto a single action within 7,000-9,000 env",
     "steps (entropy 3.1 -> 0.2 nats), because the paper's dense rewards make advantages ~100x the entropy bonus.",
+    "With it and the Atari entropy scale 1e-3 they still collapsed by 11,000 steps (0.01 nats; the passive model",
+    "then stood still): the entropy scale is 3e-2, under which an action 0.2 (normalised) better is still",
+    "preferred ~800:1.",
 )
 
 

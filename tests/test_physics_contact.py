@@ -65,7 +65,6 @@ def test_only_the_feet_touch_the_ground_while_upright(name: str) -> None:
 # ground: at 15 m/s a toe goes 15 mm deep within one 1 ms substep, before MuJoCo reports any contact to push back.
 PENETRATION_MISSES = {
     "ablations/backdrivable_no_springs": "toe whips at up to 15 m/s: max 15.4 mm (p99 2.4 mm passes)",
-    "ablations/passive_no_joint_springs": "toes of a fallen body at 4-7 m/s: max 11.9 mm (p99 1.7 mm passes)",
 }
 FORCE_MISS = "impacts of the legs at 2-7 m/s: summed 1-ms ground force 40-150 x body weight, see docs"
 
