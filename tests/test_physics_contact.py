@@ -64,7 +64,7 @@ def test_only_the_feet_touch_the_ground_while_upright(name: str) -> None:
 # docs/physics.md. Both misses are free toes of bodies already down (pelvis below 0.5 m) whipping into the
 # ground: at 15 m/s a toe goes 15 mm deep within one 1 ms substep, before MuJoCo reports any contact to push back.
 PENETRATION_MISSES = {
-    "ablations/backdrivable_no_springs": "toe whips at up to 15 m/s: max 15.4 mm (p99 2.4 mm passes)",
+    "ablations/backdrivable_no_springs": "toe whips at up to 15 m/s: max 14.8 mm, p99 4.4 mm",
 }
 FORCE_MISS = "impacts of the legs at 2-7 m/s: summed 1-ms ground force 40-150 x body weight, see docs"
 
