@@ -38,7 +38,7 @@ MODULES = {
         "tests/test_env.py",
     ],
     "embody/analysis/gait.py": ["tests/test_analysis_gait.py"],
-    "embody/training/checkpoint.py": ["tests/test_wiring_learner.py"],
+    "embody/training/checkpoint.py": ["tests/test_checkpoint.py", "tests/test_wiring_learner.py"],
 }
 STATUS = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|segfault|check was interrupted"
                     r" by user|not checked|caught by type check)\s*$")  # fmt: skip
