@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 import random
 import subprocess
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -298,11 +298,11 @@ def test_git_commit_is_the_source_trees_head_or_none(tmp_path: Path, monkeypatch
 
 def test_write_meta_records_versions_commit_start_time_and_extra(tmp_path: Path, monkeypatch) -> None:
     monkeypatch.setattr(ck, "git_commit", lambda: "abc123")
-    before = datetime.now(timezone.utc).replace(microsecond=0)
+    before = datetime.now(UTC).replace(microsecond=0)
     ck.write_meta(tmp_path / "meta.json", device="cpu", seed=3)
     meta = json.loads((tmp_path / "meta.json").read_text())
     started = datetime.fromisoformat(meta.pop("started"))
-    assert before <= started <= datetime.now(timezone.utc)
+    assert before <= started <= datetime.now(UTC)
     assert meta == {"embody_version": embody.__version__, "git_commit": "abc123", "torch": torch.__version__,
                     "torchrl": torchrl.__version__, "tensordict": tensordict.__version__, "device": "cpu",
                     "seed": 3}  # fmt: skip
