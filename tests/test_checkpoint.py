@@ -41,7 +41,9 @@ def _replay(rows: int = 5, capacity: int = 100) -> Replay:
 
 
 def _save(root: Path, step: int, value: float, keep: int = 5, rows: int = 5, capacity: int = 100) -> Path:
-    return ck.save_checkpoint(root, _Agent(value), _replay(rows, capacity), {"env_step": step, "v": value}, keep)
+    return ck.save_checkpoint(
+        root, _Agent(value), _replay(rows, capacity), {"env_step": step, "v": value}, keep
+    )
 
 
 def _dirs(root: Path) -> list[str]:
@@ -306,4 +308,3 @@ def test_write_meta_records_versions_commit_start_time_and_extra(tmp_path: Path,
     assert meta == {"embody_version": embody.__version__, "git_commit": "abc123", "torch": torch.__version__,
                     "torchrl": torchrl.__version__, "tensordict": tensordict.__version__, "device": "cpu",
                     "seed": 3}  # fmt: skip
-
