@@ -37,7 +37,7 @@ MODULES = {
         "tests/test_wiring_envs.py",
         "tests/test_env.py",
     ],
-    "embody/analysis/gait.py": ["tests/test_analysis_gait.py"],
+    "embody/analysis/gait.py": ["tests/test_analysis_gait.py", "tests/test_analysis_gait_plot.py"],
     "embody/training/checkpoint.py": ["tests/test_checkpoint.py", "tests/test_wiring_learner.py"],
 }
 STATUS = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|segfault|check was interrupted"
