@@ -36,6 +36,8 @@ MODULES = {
         "tests/test_wiring_reward.py",
         "tests/test_wiring_envs.py",
         "tests/test_env.py",
+        "tests/test_simulation.py",
+        "tests/test_physics_energy.py",
     ],
     "embody/analysis/gait.py": ["tests/test_analysis_gait.py", "tests/test_analysis_gait_plot.py"],
     "embody/training/checkpoint.py": ["tests/test_checkpoint.py", "tests/test_wiring_learner.py"],
