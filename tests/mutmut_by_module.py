@@ -42,6 +42,8 @@ MODULES = {
     "embody/analysis/gait.py": ["tests/test_analysis_gait.py", "tests/test_analysis_gait_plot.py"],
     "embody/training/checkpoint.py": ["tests/test_checkpoint.py", "tests/test_wiring_learner.py"],
 }
+# Third-party modules the fork server imports once (never embody: the mutants must be imported in the child).
+PRELOAD = ["numpy", "torch", "tensordict", "torchrl", "mujoco", "matplotlib", "pydantic", "scipy"]
 STATUS = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|segfault|check was interrupted"
                     r" by user|not checked|caught by type check)\s*$")  # fmt: skip
 
@@ -55,6 +57,10 @@ def config(module: str, tests: list[str]) -> str:
         f'only_mutate = ["{module}"]\n'
         'also_copy = ["presets/", "plugins/", "benchmarks/"]\n'
         'process_isolation = "forkserver"\n'
+        # Import the heavy libraries before the fork, not by a pytest collection: torchrl's log handler would
+        # otherwise hold the collection's closed capture stream, and every capsys test would fail (a false kill).
+        'forkserver_warmup = "import"\n'
+        'preload_modules_file = "mutmut_preload.txt"\n'
         'pytest_add_cli_args = ["-p", "no:cacheprovider", "-k", "not parallel"]\n'
         f"pytest_add_cli_args_test_selection = [{quoted}]\n"
     )
@@ -71,6 +77,7 @@ def copy_tree(dest: Path, module: str, tests: list[str]) -> None:
     pyproject = (dest / "pyproject.toml").read_text()
     pyproject = pyproject.split("\n# Mutation testing")[0].split("\n[tool.mutmut]")[0]
     (dest / "pyproject.toml").write_text(pyproject.rstrip() + "\n\n" + config(module, tests))
+    (dest / "mutmut_preload.txt").write_text("\n".join(PRELOAD) + "\n")
 
 
 def run_module(work: Path, module: str) -> dict:
@@ -96,7 +103,7 @@ def run_module(work: Path, module: str) -> dict:
             counts[m.group(2)] = counts.get(m.group(2), 0) + 1
             if m.group(2) in ("survived", "no tests", "timeout", "suspicious"):
                 survivors.append(f"{m.group(1)}: {m.group(2)}")
-    if not counts:
+    if not counts or counts.get("not checked"):
         tail = "\n".join((run.stdout + run.stderr).replace("\r", "\n").splitlines()[-15:])
         print(f"{module}: mutmut produced no results (exit {run.returncode})\n{tail}", file=sys.stderr)
     killed = counts.get("killed", 0) + counts.get("timeout", 0)

@@ -269,6 +269,14 @@ def test_read_rows_reads_and_rewrites_only_the_kept_rows(tmp_path: Path) -> None
     assert ck.read_rows(path) == kept and sorted(p.name for p in tmp_path.iterdir()) == ["metrics.csv"]
 
 
+def test_read_rows_keeps_a_quoted_line_break_inside_a_field(tmp_path: Path) -> None:
+    path = tmp_path / "notes.csv"
+    path.write_bytes(b'id,note\r\n1,"two\r\nlines"\r\n2,x\r\n')
+    assert ck.read_rows(path) == [{"id": "1", "note": "two\r\nlines"}, {"id": "2", "note": "x"}]
+    assert ck.read_rows(path, keep=lambda r: r["id"] == "1") == [{"id": "1", "note": "two\r\nlines"}]
+    assert path.read_bytes() == b'id,note\r\n1,"two\r\nlines"\r\n'
+
+
 def test_read_rows_rewrites_an_empty_file(tmp_path: Path) -> None:
     path = tmp_path / "eval.csv"
     path.write_text("")
