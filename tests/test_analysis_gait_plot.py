@@ -69,7 +69,7 @@ def _close_figures():
 
 
 def test_footprints_are_the_stance_phases_inside_the_window() -> None:
-    fig = gait.plot_gait(_contacts(), DT, {}, colour="tab:blue")
+    fig = gait.plot_gait(_contacts(), DT, {}, colour="tab:purple")  # not matplotlib's first default colour
     (ax,) = fig.axes  # no profiles and no human curves: the footprint panel alone
     assert ax.get_xlim() == (3.0, 5.0) and ax.get_title() == "footprints" and ax.get_xlabel() == "time (s)"
     assert ax.get_yticks().size == 0
@@ -83,9 +83,19 @@ def test_footprints_are_the_stance_phases_inside_the_window() -> None:
     lo, hi = ax.get_ylim()
     for _, _, y0, h in bars:  # rows do not overlap and stay inside the axes
         assert 0.0 < h < 1.0 and lo < y0 and y0 + h < hi
-    assert all(same_color(c.get_facecolor()[0][:3], "tab:blue") for c in ax.collections)
+    assert lo + hi == pytest.approx(1.0)  # the same margin below the L row as above the R row
+    assert all(same_color(c.get_facecolor()[0][:3], "tab:purple") for c in ax.collections)
     labels = {t.get_text(): t.get_position() for t in ax.texts}
     assert labels == {"R ": (3.0, 1), "L ": (3.0, 0)}
+    # Drawn, each label ends at the window's left edge, level with its row.
+    fig.canvas.draw()
+    box = ax.get_window_extent()
+    for t in ax.texts:
+        ext = t.get_window_extent()
+        row_y = ax.transData.transform(t.get_position())[1]
+        assert ext.x1 == pytest.approx(box.x0, abs=1.0) and (ext.y0 + ext.y1) / 2 == pytest.approx(
+            row_y, abs=1.0
+        )
 
 
 def test_window_and_default_colour() -> None:
@@ -134,6 +144,12 @@ def test_joint_panels_draw_the_model_and_the_human_curves() -> None:
         and knee.texts[0].get_transform() == knee.transAxes
     )
     assert len(knee.lines) == 1 and len(knee.collections) == 1
+    fig.canvas.draw()
+    note, box = knee.texts[0].get_window_extent(), knee.get_window_extent()
+    assert (note.x0 + note.x1) / 2 == pytest.approx((box.x0 + box.x1) / 2, abs=1.0)  # centred in the panel
+    label_size = knee.yaxis.label.get_fontsize()
+    assert knee.texts[0].get_fontsize() < label_size  # notes and legends in smaller type than the axis labels
+    assert all(t.get_fontsize() < label_size for ax in (hip, knee) for t in ax.get_legend().get_texts())
     for ax in (hip, knee):
         for coll in ax.collections:  # the bands are translucent, so the mean lines show through
             assert 0.0 < coll.get_alpha() < 0.5
