@@ -128,6 +128,28 @@ def test_no_contact_in_the_air() -> None:
     assert d.ncon == 0 and step.diagnostics["contacts"].tolist() == [False, False]
 
 
+def test_contacts_do_not_depend_on_the_order_of_a_pairs_geoms() -> None:
+    # MuJoCo lists the ground first here; a contact counts whichever of its two geoms is the ground.
+    sim = Simulation(preset("passive_walk", STATE))
+    m, d = sim.model, sim.data
+    sim.seed(0)
+    sim.reset()
+    feet = {s: [m.geom(g).id for g in sim.parts.feet[s]] for s in "rl"}
+    seen = set()
+    for step in _walk(sim, 60):
+        n = d.ncon
+        g1, g2 = d.contact.geom1[:n].copy(), d.contact.geom2[:n].copy()
+        d.contact.geom1[:n], d.contact.geom2[:n] = g2, g1
+        np.testing.assert_array_equal(sim._contacts(), step.diagnostics["contacts"])
+        seen.add(tuple(step.diagnostics["contacts"]))
+        if n:  # a foot against another part of the body, either way round, is not a foot on the ground
+            d.contact.geom1[:n], d.contact.geom2[:n] = feet["r"][0], m.geom("femur_l").id
+            assert sim._contacts().tolist() == [False, False]
+            d.contact.geom1[:n], d.contact.geom2[:n] = m.geom("tibia_r").id, feet["l"][0]
+            assert sim._contacts().tolist() == [False, False]
+    assert {(True, False), (False, True)} <= seen
+
+
 # ---------------------------------------------------------------- what the reward terms are handed
 
 
@@ -160,11 +182,12 @@ def test_the_reward_terms_get_the_simulated_state(monkeypatch) -> None:
 def test_reset_noise_is_uniform_per_joint_from_the_seeded_rng() -> None:
     sim = Simulation(preset("passive_walk", STATE, "control.reset_noise=0.05"))
     m, d = sim.model, sim.data
-    mujoco.mj_resetDataKeyframe(m, d, 0)
-    stand = d.qpos.copy()
     joints = np.array(
         [m.jnt_qposadr[m.joint(sim.parts.mounts.get(s, k)).id] for s in "rl" for k in sim.parts.joints]
     )
+    m.key_qpos[0, joints] += 0.1  # a bent standing pose: the noise is added to it, not put in its place
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    stand = d.qpos.copy()
     sim.seed(5)
     sim.reset()
     expected = np.random.default_rng(5).uniform(-0.05, 0.05, size=joints.size)
@@ -172,6 +195,7 @@ def test_reset_noise_is_uniform_per_joint_from_the_seeded_rng() -> None:
     others = np.setdiff1d(np.arange(m.nq), joints)
     np.testing.assert_array_equal(d.qpos[others], stand[others])
     quiet = Simulation(preset("passive_walk", STATE, "control.reset_noise=0"))
+    quiet.model.key_qpos[0, joints] += 0.1
     quiet.reset()
     np.testing.assert_array_equal(quiet.data.qpos, stand)
 
