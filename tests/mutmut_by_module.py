@@ -42,8 +42,6 @@ MODULES = {
     "embody/analysis/gait.py": ["tests/test_analysis_gait.py", "tests/test_analysis_gait_plot.py"],
     "embody/training/checkpoint.py": ["tests/test_checkpoint.py", "tests/test_wiring_learner.py"],
 }
-# Third-party modules the fork server imports once (never embody: the mutants must be imported in the child).
-PRELOAD = ["numpy", "torch", "tensordict", "torchrl", "mujoco", "matplotlib", "pydantic", "scipy"]
 STATUS = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|segfault|check was interrupted"
                     r" by user|not checked|caught by type check)\s*$")  # fmt: skip
 
@@ -60,7 +58,7 @@ def config(module: str, tests: list[str]) -> str:
         # Import the heavy libraries before the fork, not by a pytest collection: torchrl's log handler would
         # otherwise hold the collection's closed capture stream, and every capsys test would fail (a false kill).
         'forkserver_warmup = "import"\n'
-        'preload_modules_file = "mutmut_preload.txt"\n'
+        'preload_modules_file = "tests/mutmut_preload.txt"\n'
         'pytest_add_cli_args = ["-p", "no:cacheprovider", "-k", "not parallel"]\n'
         f"pytest_add_cli_args_test_selection = [{quoted}]\n"
     )
@@ -77,7 +75,6 @@ def copy_tree(dest: Path, module: str, tests: list[str]) -> None:
     pyproject = (dest / "pyproject.toml").read_text()
     pyproject = pyproject.split("\n# Mutation testing")[0].split("\n[tool.mutmut]")[0]
     (dest / "pyproject.toml").write_text(pyproject.rstrip() + "\n\n" + config(module, tests))
-    (dest / "mutmut_preload.txt").write_text("\n".join(PRELOAD) + "\n")
 
 
 def run_module(work: Path, module: str) -> dict:
