@@ -59,6 +59,8 @@ def config(module: str, tests: list[str]) -> str:
         # otherwise hold the collection's closed capture stream, and every capsys test would fail (a false kill).
         'forkserver_warmup = "import"\n'
         'preload_modules_file = "tests/mutmut_preload.txt"\n'
+        # mutmut's wall timeout is 15 × the tests' clean time; on a shared machine a starved run would be a "timeout".
+        "timeout_multiplier = 60.0\n"
         'pytest_add_cli_args = ["-p", "no:cacheprovider", "-k", "not parallel"]\n'
         f"pytest_add_cli_args_test_selection = [{quoted}]\n"
     )
