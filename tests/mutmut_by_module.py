@@ -36,9 +36,11 @@ MODULES = {
         "tests/test_wiring_reward.py",
         "tests/test_wiring_envs.py",
         "tests/test_env.py",
+        "tests/test_simulation.py",
+        "tests/test_physics_energy.py",
     ],
-    "embody/analysis/gait.py": ["tests/test_analysis_gait.py"],
-    "embody/training/checkpoint.py": ["tests/test_wiring_learner.py"],
+    "embody/analysis/gait.py": ["tests/test_analysis_gait.py", "tests/test_analysis_gait_plot.py"],
+    "embody/training/checkpoint.py": ["tests/test_checkpoint.py", "tests/test_wiring_learner.py"],
 }
 STATUS = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|segfault|check was interrupted"
                     r" by user|not checked|caught by type check)\s*$")  # fmt: skip
@@ -53,6 +55,12 @@ def config(module: str, tests: list[str]) -> str:
         f'only_mutate = ["{module}"]\n'
         'also_copy = ["presets/", "plugins/", "benchmarks/"]\n'
         'process_isolation = "forkserver"\n'
+        # Import the heavy libraries before the fork, not by a pytest collection: torchrl's log handler would
+        # otherwise hold the collection's closed capture stream, and every capsys test would fail (a false kill).
+        'forkserver_warmup = "import"\n'
+        'preload_modules_file = "tests/mutmut_preload.txt"\n'
+        # mutmut's wall timeout is 15 × the tests' clean time; on a shared machine a starved run would be a "timeout".
+        "timeout_multiplier = 60.0\n"
         'pytest_add_cli_args = ["-p", "no:cacheprovider", "-k", "not parallel"]\n'
         f"pytest_add_cli_args_test_selection = [{quoted}]\n"
     )
@@ -94,7 +102,7 @@ def run_module(work: Path, module: str) -> dict:
             counts[m.group(2)] = counts.get(m.group(2), 0) + 1
             if m.group(2) in ("survived", "no tests", "timeout", "suspicious"):
                 survivors.append(f"{m.group(1)}: {m.group(2)}")
-    if not counts:
+    if not counts or counts.get("not checked"):
         tail = "\n".join((run.stdout + run.stderr).replace("\r", "\n").splitlines()[-15:])
         print(f"{module}: mutmut produced no results (exit {run.returncode})\n{tail}", file=sys.stderr)
     killed = counts.get("killed", 0) + counts.get("timeout", 0)
