@@ -5,12 +5,14 @@ For each size and precision it times full updates (world model + actor + critic,
 
 * ``unfused``: eager, the heads one after another (``compile: false, fused_heads: false``): the baseline;
 * ``eager``: eager with the fused heads;
-* ``compiled``: the shipped default (``compile: true``, fused heads).
+* ``step``: the shipped default, the per-step functions compiled (``compile: true``, ``compile_scope: step``);
+* ``compiled``: each half of the update compiled whole (``compile_scope: graph``); its ``speed-up`` is printed.
 
 It prints the median (and min) seconds per update, the ratio to the baseline, FLOPs per update
 (``torch.utils.flop_counter``: matmuls and convolutions), the achieved FLOP/s, and the fp32 and bf16 matmul
-rates measured in the same run; then the share of a compiled update spent in each part (convolutions, RSSM
-steps, heads and losses, optimiser steps), measured by timing each part alone with its backward pass.
+rates measured in the same run; then the share of an eager update spent in each part (convolutions, RSSM
+steps, heads and losses, optimiser steps), measured by timing each part alone with its backward pass (the
+compiled update is two whole graphs, so its parts cannot be timed apart).
 
     python benchmarks/learner_throughput.py --threads 2                       # 64×64 pixels: tiny, dmc, paper
     python benchmarks/learner_throughput.py --obs state --sizes tiny --threads 1  # the state-observation agent
@@ -33,7 +35,7 @@ from embody.agents.dreamerv2 import DreamerV2Agent, DreamerV2Config
 
 ACTIONS, STATE_DIM = 24, 20
 VARIANTS = {"unfused": {"compile": False, "fused_heads": False}, "eager": {"compile": False},
-            "compiled": {"compile": True}}  # fmt: skip
+            "step": {"compile": True}, "compiled": {"compile": True, "compile_scope": "graph"}}  # fmt: skip
 
 
 def matmul_flops(dtype: torch.dtype, n: int = 2048, seconds: float = 1.5) -> float:
@@ -82,11 +84,11 @@ def _timed(fn: Any, device: str) -> float:
 
 
 def bench(obs: str, size: str, precision: str, iters: int, device: str) -> dict[str, Any]:
-    """Seconds per update of each variant (alternated), FLOPs per update, and the compiled update's parts."""
+    """Seconds per update of each variant (alternated), FLOPs per update, and the eager update's parts."""
     agents = {name: make_agent(obs, size, precision, device, **over) for name, over in VARIANTS.items()}
     batch = make_batch(obs, 16, 50).to(device)
     compile_s = _timed(lambda: [agents["compiled"].update(batch) for _ in range(2)], device)
-    for name in ("unfused", "eager"):
+    for name in ("unfused", "eager", "step"):
         agents[name].update(batch)
     times: dict[str, list[float]] = {name: [] for name in agents}
     for _ in range(iters):
@@ -95,7 +97,7 @@ def bench(obs: str, size: str, precision: str, iters: int, device: str) -> dict[
     with FlopCounterMode(display=False) as counter:
         agents["eager"].update(batch)
     return {"times": times, "flops": counter.get_total_flops(), "compile_s": compile_s,
-            "parts": parts(agents["compiled"], batch, device)}  # fmt: skip
+            "parts": parts(agents["eager"], batch, device)}  # fmt: skip
 
 
 def parts(agent: DreamerV2Agent, batch: TensorDict, device: str, reps: int = 3) -> dict[str, float]:
@@ -175,8 +177,8 @@ def main() -> int:
     )
     f32, b16 = matmul_flops(torch.float32), matmul_flops(torch.bfloat16)
     print(f"matmul 2048²: fp32 {f32 / 1e9:.0f} GFLOP/s, bf16 {b16 / 1e9:.0f} GFLOP/s")
-    print(f"{'size':>6} {'prec':>5} {'unfused s':>9} {'eager s':>8} {'compiled s':>10} {'speed-up':>8} "
-          f"{'GFLOP/upd':>9} {'GFLOP/s':>8} {'% bf16 mm':>9} {'compile s':>9}  parts of a compiled update")  # fmt: skip
+    print(f"{'size':>6} {'prec':>5} {'unfused s':>9} {'eager s':>8} {'step s':>7} {'compiled s':>10} {'speed-up':>8} "
+          f"{'GFLOP/upd':>9} {'GFLOP/s':>8} {'% bf16 mm':>9} {'compile s':>9}  parts of an eager update")  # fmt: skip
     for size in args.sizes.split(","):
         for prec in args.precision.split(","):
             r = bench(args.obs, size, prec, args.iters, args.device)
@@ -184,7 +186,7 @@ def main() -> int:
             rate = r["flops"] / med["compiled"]
             total = sum(r["parts"].values())
             shares = ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in r["parts"].items())
-            print(f"{size:>6} {prec:>5} {med['unfused']:>9.3f} {med['eager']:>8.3f} {med['compiled']:>10.3f} "
+            print(f"{size:>6} {prec:>5} {med['unfused']:>9.3f} {med['eager']:>8.3f} {med['step']:>7.3f} {med['compiled']:>10.3f} "
                   f"{med['unfused'] / med['compiled']:>7.2f}× {r['flops'] / 1e9:>9.1f} {rate / 1e9:>8.1f} "
                   f"{100 * rate / b16:>8.0f}% {r['compile_s']:>9.0f}  {shares}", flush=True)  # fmt: skip
     return 0

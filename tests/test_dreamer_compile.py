@@ -20,10 +20,10 @@ def _losses(pixels: bool, steps: int = 2, **over: object) -> list[dict[str, floa
     return out
 
 
-@pytest.mark.parametrize("pixels", [False, True])
-def test_compiled_and_eager_updates_give_the_same_losses(pixels: bool) -> None:
+@pytest.mark.parametrize(("pixels", "scope"), [(False, "graph"), (True, "graph"), (False, "step")])
+def test_compiled_and_eager_updates_give_the_same_losses(pixels: bool, scope: str) -> None:
     eager = _losses(pixels, compile=False)
-    compiled = _losses(pixels, compile=True)
+    compiled = _losses(pixels, compile=True, compile_scope=scope)
     for e, c in zip(eager, compiled, strict=True):  # the second update runs on weights the first one changed
         for key in (
             "model_loss",

@@ -63,7 +63,7 @@ class DreamerV2Agent(Agent):
         self._state: State | None = None
         self._prev_action: Tensor | None = None
         if cfg.compile:
-            compile_steps(self.world_model, self.behavior, self.device)
+            compile_steps(self.world_model, self.behavior, self.device, cfg.compile_scope)
 
     @property
     def sequence_shape(self) -> tuple[int, int]:
@@ -167,14 +167,25 @@ class DreamerV2Agent(Agent):
         self.behavior.updates = int(state["updates"])
 
 
-def compile_steps(world_model: WorldModel, behavior: Behavior, device: torch.device) -> None:
-    """Replace the per-step functions with ``torch.compile``d versions: the RSSM observe step, the imagination
-    step (actor, prior and sampling), and the two loss tails that run the heads (world-model heads and losses;
-    imagined targets, λ-returns, critic and losses). On CUDA they run as CUDA graphs (``mode="reduce-overhead"``).
-    Each instance attribute shadows its method, so the eager code path is the same code."""
+def compile_steps(
+    world_model: WorldModel, behavior: Behavior, device: torch.device, scope: str = "step"
+) -> None:
+    """Replace parts of an update's forward pass with ``torch.compile``d versions.
+
+    ``scope="graph"``: the two halves whole, the world-model loss (encoder, all T filtering steps, heads) and
+    the behaviour loss (all H imagined steps, targets, λ-returns, critic). On a CPU the update is bound by
+    per-op dispatch and small elementwise kernels, and one graph fuses them across steps, forward and
+    backward; compiling takes minutes (cached on disk). ``scope="step"``: the RSSM observe step, the
+    imagination step and the two loss tails, which compile in seconds but fuse less.
+    On CUDA they run as CUDA graphs (``mode="reduce-overhead"``). Each instance attribute shadows its method,
+    so the eager path is the same code."""
     mode = "reduce-overhead" if device.type == "cuda" else None
-    for owner, name in ((world_model.rssm, "observe_step"), (world_model, "objective"),
-                        (behavior, "imagine_step"), (behavior, "objective")):  # fmt: skip
+    if scope == "graph":
+        targets = ((world_model, "sequence_loss"), (behavior, "rollout_loss"))
+    else:
+        targets = ((world_model.rssm, "observe_step"), (world_model, "objective"),
+                   (behavior, "imagine_step"), (behavior, "objective"))  # fmt: skip
+    for owner, name in targets:
         object.__setattr__(owner, name, torch.compile(getattr(owner, name), mode=mode, dynamic=False))
 
 

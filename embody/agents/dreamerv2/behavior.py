@@ -64,21 +64,27 @@ class Behavior(nn.Module):
             h = h.float()
         return torch.cat([h, z.flatten(-2)], -1), h, logp_action, entropy
 
-    def imagine(self, wm: WorldModel, start: State) -> tuple[Tensor, Tensor, Tensor]:
-        """Roll the prior forward H steps under the actor from N start states (dynamics without gradients).
+    def imagine(
+        self, wm: WorldModel, start: State, u_action: Tensor | None = None, u_state: Tensor | None = None
+    ) -> tuple[Tensor, Tensor, Tensor]:
+        """Roll the prior forward H steps under the actor from N start states (dynamics without gradients),
+        sampling with the uniform draws ``u_action`` (H, N, 1) and ``u_state`` (H, N, S, 1) (drawn if not given).
 
         Returns feats (H+1, N, F), the actions' log-probs (H, N) and entropies (H, N), both with actor gradients."""
-        cfg, dev, n = self.cfg, start.h.device, start.h.shape[0]
-        object.__setattr__(
-            self, "wm", wm
-        )  # a plain reference: the world model's weights are not the behaviour's
-        u_action = torch.rand(cfg.horizon, n, 1, device=dev)
-        u_state = torch.rand(cfg.horizon, n, wm.rssm.stoch, 1, device=dev)
+        if self.wm is not wm:  # a plain reference: the world model's weights are not the behaviour's
+            object.__setattr__(self, "wm", wm)
+        if u_action is None or u_state is None:
+            u_action, u_state = self.noise(start.h.shape[0], wm.rssm.stoch, start.h.device)
         h, feats, logps, ents = start.h, [start.feat()], [], []
-        for t in range(cfg.horizon):
+        for t in range(self.cfg.horizon):
             feat, h, logp, ent = self.imagine_step(feats[-1], h, u_action[t], u_state[t])
             feats.append(feat), logps.append(logp), ents.append(ent)
         return torch.stack(feats), torch.stack(logps), torch.stack(ents)
+
+    def noise(self, n: int, stoch: int, device: torch.device) -> tuple[Tensor, Tensor]:
+        """Uniform draws for an imagined rollout of N starts: actions (H, N, 1), states (H, N, S, 1)."""
+        h = self.cfg.horizon
+        return torch.rand(h, n, 1, device=device), torch.rand(h, n, stoch, 1, device=device)
 
     def targets(self, wm: WorldModel, feats: Tensor) -> tuple[Tensor, Tensor, Tensor]:
         """Without gradients: r̂ and ĉ of feats[1:] and the slow critic's value of every feat, (H, N) (H, N)
@@ -95,7 +101,16 @@ class Behavior(nn.Module):
         self, wm: WorldModel, start: State, is_terminal: Tensor
     ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
         """Actor and critic losses from N detached start states → (actor loss, critic loss, metrics)."""
-        feats, logp, ent = self.imagine(wm, State(start.h.detach(), start.z.detach()))
+        object.__setattr__(self, "wm", wm)
+        u_action, u_state = self.noise(start.h.shape[0], wm.rssm.stoch, start.h.device)
+        return self.rollout_loss(start.h.detach(), start.z.detach(), is_terminal, u_action, u_state)
+
+    def rollout_loss(
+        self, h: Tensor, z: Tensor, is_terminal: Tensor, u_action: Tensor, u_state: Tensor
+    ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
+        """Imagination and both losses as one function of tensors, which ``compile_steps`` compiles whole."""
+        assert self.wm is not None
+        feats, logp, ent = self.imagine(self.wm, State(h, z), u_action, u_state)
         return self.objective(feats, logp, ent, is_terminal)
 
     def objective(

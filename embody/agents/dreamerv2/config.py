@@ -94,9 +94,12 @@ class DreamerV2Config(StrictModel):
     batch_length: int = Field(50, ge=2, le=1000)
 
     precision: Literal["bf16", "fp32"] = "bf16"
-    # Speed: torch.compile the RSSM observe step and the imagination step (cached by inductor on disk), and
-    # run the heads that read the same features as one stack. Both change speed only, not the function.
+    # Speed: torch.compile the update (cached by inductor on disk), and run the heads that read the same
+    # features as one stack. Both change speed only, not the function. compile_scope "step" compiles the
+    # per-step functions (seconds to compile); "graph" each half of the update whole: faster updates, but
+    # minutes of compiling per shape, which only long runs win back (figures: the README's Benchmarks).
     compile: bool = True
+    compile_scope: Literal["graph", "step"] = "step"
     fused_heads: bool = True
 
     @model_validator(mode="after")

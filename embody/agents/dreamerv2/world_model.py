@@ -271,21 +271,31 @@ class WorldModel(nn.Module):
         """World-model loss on a (B, T) batch → (scalar loss, posterior states, per-term scalar losses).
 
         image: ½‖x − x̂‖² summed over observation dims (the Normal(·,1) NLL without its constant), mean over B·T;
-        reward: ½(r − r̂)²; discount: BCE against 1 − is_terminal; kl: the balanced, free-nats KL."""
+        reward: ½(r − r̂)²; discount: BCE against 1 − is_terminal; kl: the balanced, free-nats KL.
+        ``noise`` (T, B, S, 1): the posterior samples' uniform draws, drawn here (outside compiled code, so that
+        compiled and eager losses sample alike) if not given."""
         obs = batch[self.obs_key]
         B, T = obs.shape[:2]
+        if noise is None:
+            noise = torch.rand(T, B, self.rssm.stoch, 1, device=obs.device)
+        total, h, z, metrics = self.sequence_loss(
+            obs, batch["action"].float(), batch["is_first"].reshape(B, T), batch["reward"].reshape(B, T),
+            batch["is_terminal"].reshape(B, T), noise,
+        )  # fmt: skip
+        return total, State(h, z), metrics
+
+    def sequence_loss(
+        self, obs: Tensor, action: Tensor, is_first: Tensor, reward: Tensor, terminal: Tensor, noise: Tensor
+    ) -> tuple[Tensor, Tensor, Tensor, dict[str, Tensor]]:
+        """The whole loss as one function of tensors (encoder, the T filtering steps, heads), which
+        ``compile_steps`` compiles into one graph → (total, posterior h, posterior z, terms)."""
         with autocast(self.cfg.precision, obs.device):
             embed = self.encode(obs)
         # The recurrent steps run on B rows at a time: matmuls that small are faster in float32 than with
         # autocast's per-call casts (measured 17 µs against 106 µs for 16×280×128 on one core).
-        post, post_logits, prior_logits = self.rssm.observe(
-            embed.float(), batch["action"].float(), batch["is_first"].reshape(B, T), noise=noise
-        )
-        total, metrics = self.objective(
-            obs, post.feat(), post_logits, prior_logits, batch["reward"].reshape(B, T),
-            batch["is_terminal"].reshape(B, T),
-        )  # fmt: skip
-        return total, State(post.h.float(), post.z.float()), metrics
+        post, post_logits, prior_logits = self.rssm.observe(embed.float(), action, is_first, noise=noise)
+        total, metrics = self.objective(obs, post.feat(), post_logits, prior_logits, reward, terminal)
+        return total, post.h.float(), post.z.float(), metrics
 
     def objective(
         self,
