@@ -60,14 +60,14 @@ def _episode(name: str, *overrides: str) -> Played:
 
 @pytest.fixture(scope="module")
 def fell():
-    return _episode("passive_walk", "control.terminate_on_fall=true", "control.fall_height=0.4")
+    return _episode("passive_walk", "control.terminate_on_fall=true", "control.fall_height=0.55")
 
 
 @pytest.fixture(scope="module")
 def timed_out():
-    # The same model and action, stopped by the time limit at step 8, before the fall of about step 12.
-    return _episode("passive_walk", "control.episode_steps=8", "control.terminate_on_fall=true",
-                    "control.fall_height=0.4")  # fmt: skip
+    # The same model and action, stopped by the time limit at step 6, before the fall at step 8.
+    return _episode("passive_walk", "control.episode_steps=6", "control.terminate_on_fall=true",
+                    "control.fall_height=0.55")  # fmt: skip
 
 
 def test_replay_rows_carry_the_env_flags(fell, timed_out) -> None:
@@ -79,7 +79,7 @@ def test_replay_rows_carry_the_env_flags(fell, timed_out) -> None:
         assert is_terminal.tolist() == [False] * (n - 1) + [terminal]
         assert action.tolist() == [0] * n  # the action before each row; 0 on the reset row
         assert reward[0] == 0 and reward[1:].tolist() == pytest.approx(ep.rewards)
-    assert 8 < fell.length < 40 and timed_out.length == 8
+    assert 6 < fell.length < 40 and timed_out.length == 6
 
 
 def _wm(obs_dim: int, **over: object) -> WorldModel:
@@ -249,8 +249,8 @@ def test_behaviour_loss_targets_advantages_and_weights() -> None:
             feats[t, n, :4] = torch.tensor([r[n][t], logit(c[n][t]), v[n][t], u[n][t]])
     logp = torch.zeros(H, N, requires_grad=True)
     ent = torch.zeros(H, N, requires_grad=True)
-    wm = SimpleNamespace(reward=Column(0), discount=Column(1))
-    beh.imagine = lambda wm, start: (object.__setattr__(beh, "wm", wm), (feats, logp, ent))[1]
+    wm = SimpleNamespace(reward=Column(0), discount=Column(1), rssm=SimpleNamespace(stoch=1))
+    beh.imagine = lambda wm, start, *noise: (object.__setattr__(beh, "wm", wm), (feats, logp, ent))[1]
     beh.slow_critic, beh.critic = Column(2), Column(3)
     start = SimpleNamespace(h=torch.zeros(N, 1), z=torch.zeros(N, 1, 1))
     terminal = torch.tensor([False, True])  # trajectory 1 starts from a terminal state: it counts for nothing
