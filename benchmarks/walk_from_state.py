@@ -42,7 +42,7 @@ TRAIN_RATIO = 64.0
 AGENT = ("agent.model_lr=3e-4", "agent.actor_lr=2e-4", "agent.critic_lr=2e-4", "agent.return_norm=true",
          "agent.actor_entropy=3e-2")  # fmt: skip
 WHY = (
-    "A tiny state update with its env steps took about 0.4 s per process with both cores to the benchmark",
+    "A tiny state update with its env steps took about 0.3 s per process with both cores to the benchmark",
     "(0.7 s when shared with other jobs): the shipped train_ratio 80 (10,000 updates) would leave no margin in",
     "90 minutes. 64 (8,000 updates) fits with evaluation; the agent size stays tiny for the same reason. The learning rates",
     "are raised from DreamerV2's Atari values (model 2e-4, actor 4e-5, critic 1e-4), which are tuned for",
