@@ -15,11 +15,9 @@ import argparse
 from dataclasses import dataclass
 
 import numpy as np
-from open_loop_gait import PAPER, ROOT, Z0, mirrored_pairs
+from open_loop_gait import PAPER, Z0, mirrored_pairs, state_simulation
 
 from embody.components import SIDES
-from embody.recipe import validate
-from embody.recipe_source import read_raw
 from embody.sim.simulation import Simulation
 
 THRESHOLDS = [30.0, 40.0, 50.0, 60.0, 70.0]  # hip lead that triggers the switch [deg]
@@ -62,10 +60,7 @@ def episode(
 
 
 def survey(name: str, seeds: int) -> list[Rule]:
-    raw = read_raw(ROOT / "presets" / f"{name}.yaml")
-    raw["observation"] = {"type": "state"}
-    raw["control"] = {**raw.get("control", {}), "terminate_on_fall": False}
-    sim = Simulation(validate(raw, name))
+    sim = state_simulation(name, reset_noise=None)  # the training's reset noise
     rules = []
     try:
         for pair in mirrored_pairs(sim):

@@ -70,12 +70,21 @@ def run_gait(sim: Simulation, pair: tuple[int, int], hold: float) -> Gait:
     return Gait(pair, hold, float(sim.data.qpos[sim._x]) - x0, upright / n, energy / 1000.0)
 
 
-def survey(name: str) -> list[Gait]:
-    """Every pair at every hold for one preset (state observations: nothing renders)."""
+def state_simulation(name: str, reset_noise: float | None = 0.0) -> Simulation:
+    """A preset's simulation with state observations (nothing renders) and no fall termination;
+    ``reset_noise`` None keeps the preset's."""
     raw = read_raw(ROOT / "presets" / f"{name}.yaml")
     raw["observation"] = {"type": "state"}
-    raw["control"] = {**raw.get("control", {}), "reset_noise": 0.0, "terminate_on_fall": False}
-    sim = Simulation(validate(raw, name))
+    control = {**raw.get("control", {}), "terminate_on_fall": False}
+    if reset_noise is not None:
+        control["reset_noise"] = reset_noise
+    raw["control"] = control
+    return Simulation(validate(raw, name))
+
+
+def survey(name: str) -> list[Gait]:
+    """Every pair at every hold for one preset, from the standing pose without reset noise."""
+    sim = state_simulation(name)
     try:
         return [run_gait(sim, pair, hold) for pair in mirrored_pairs(sim) for hold in HOLDS]
     finally:

@@ -14,17 +14,10 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import open_loop_gait as olg  # noqa: E402
 
-from embody.recipe import validate  # noqa: E402
-from embody.recipe_source import read_raw  # noqa: E402
-from embody.sim.simulation import Simulation  # noqa: E402
-
 
 @pytest.mark.parametrize("name", ["passive_walk", "torque_walk"])
 def test_an_open_loop_pair_walks_two_metres_forward_upright(name: str) -> None:
-    raw = read_raw(olg.ROOT / "presets" / f"{name}.yaml")
-    raw["observation"] = {"type": "state"}
-    raw["control"] = {**raw["control"], "reset_noise": 0.0, "terminate_on_fall": False}
-    sim = Simulation(validate(raw, name))
+    sim = olg.state_simulation(name)
     try:
         gaits = [
             olg.run_gait(sim, pair, hold) for pair in olg.mirrored_pairs(sim) for hold in (0.2, 0.3, 0.45)
