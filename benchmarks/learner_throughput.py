@@ -1,14 +1,16 @@
 """Learner throughput of DreamerV2: seconds per update, eager against compiled, with FLOPs and matmul rates.
 
 For each size and precision it times full updates (world model + actor + critic, batch 16 × 50, horizon 15,
-24 actions) of three variants in turn, alternating them so that a busy machine slows each alike:
+24 actions) of up to four variants in turn, alternating them so that a busy machine slows each alike:
 
 * ``unfused``: eager, the heads one after another (``compile: false, fused_heads: false``): the baseline;
 * ``eager``: eager with the fused heads;
 * ``step``: the shipped default, the per-step functions compiled (``compile: true``, ``compile_scope: step``);
-* ``compiled``: each half of the update compiled whole (``compile_scope: graph``); its ``speed-up`` is printed.
+* ``compiled``: each half of the update compiled whole (``compile_scope: graph``).
 
-It prints the median (and min) seconds per update, the ratio to the baseline, FLOPs per update
+``--variants`` picks a subset (``unfused`` always runs); the ``speed-up`` is the last one's.
+
+It prints the median seconds per update, the ratio to the baseline, FLOPs per update
 (``torch.utils.flop_counter``: matmuls and convolutions), the achieved FLOP/s, and the fp32 and bf16 matmul
 rates measured in the same run; then the share of an eager update spent in each part (convolutions, RSSM
 steps, heads and losses, optimiser steps), measured by timing each part alone with its backward pass (the
@@ -83,13 +85,15 @@ def _timed(fn: Any, device: str) -> float:
     return time.perf_counter() - t0
 
 
-def bench(obs: str, size: str, precision: str, iters: int, device: str) -> dict[str, Any]:
+def bench(
+    obs: str, size: str, precision: str, iters: int, device: str, variants: list[str]
+) -> dict[str, Any]:
     """Seconds per update of each variant (alternated), FLOPs per update, and the eager update's parts."""
-    agents = {name: make_agent(obs, size, precision, device, **over) for name, over in VARIANTS.items()}
+    agents = {name: make_agent(obs, size, precision, device, **VARIANTS[name]) for name in variants}
     batch = make_batch(obs, 16, 50).to(device)
-    compile_s = _timed(lambda: [agents["compiled"].update(batch) for _ in range(2)], device)
-    for name in ("unfused", "eager", "step"):
-        agents[name].update(batch)
+    compile_s = {}  # the first two updates: compiling, and the recompile for the second call's state
+    for name, agent in agents.items():
+        compile_s[name] = _timed(lambda a=agent: [a.update(batch) for _ in range(2)], device)
     times: dict[str, list[float]] = {name: [] for name in agents}
     for _ in range(iters):
         for name, agent in agents.items():
@@ -169,7 +173,13 @@ def main() -> int:
     p.add_argument("--iters", type=int, default=5, help="timed updates per variant (median reported)")
     p.add_argument("--threads", type=int, default=2, help="torch threads (0 = torch's default)")
     p.add_argument("--device", default="cpu")
+    p.add_argument("--variants", default=",".join(VARIANTS),
+                   help="comma list; unfused is the baseline and is always run. Compiling 'compiled' (graph) takes "
+                        "minutes per shape on 2 cores, so leave it out for a quick run")  # fmt: skip
     args = p.parse_args()
+    variants = ["unfused", *(v for v in args.variants.split(",") if v != "unfused")]
+    if unknown := set(variants) - set(VARIANTS):
+        p.error(f"unknown variants {sorted(unknown)}; valid: {', '.join(VARIANTS)}")
     if args.threads:
         torch.set_num_threads(args.threads)
     print(
@@ -177,18 +187,27 @@ def main() -> int:
     )
     f32, b16 = matmul_flops(torch.float32), matmul_flops(torch.bfloat16)
     print(f"matmul 2048²: fp32 {f32 / 1e9:.0f} GFLOP/s, bf16 {b16 / 1e9:.0f} GFLOP/s")
-    print(f"{'size':>6} {'prec':>5} {'unfused s':>9} {'eager s':>8} {'step s':>7} {'compiled s':>10} {'speed-up':>8} "
-          f"{'GFLOP/upd':>9} {'GFLOP/s':>8} {'% bf16 mm':>9} {'compile s':>9}  parts of an eager update")  # fmt: skip
+    fastest = variants[-1]
+    print(f"{'size':>6} {'prec':>5} " + " ".join(f"{v + ' s':>10}" for v in variants)
+          + f" {'speed-up':>8} {'GFLOP/upd':>9} {'GFLOP/s':>8} {'% bf16 mm':>9} {'compile s':>9}  parts of an eager update")  # fmt: skip
+    print(f"(speed-up, FLOP/s and compile time are those of '{fastest}' against 'unfused')")
+    best: dict[tuple[str, str], float] = {}
     for size in args.sizes.split(","):
         for prec in args.precision.split(","):
-            r = bench(args.obs, size, prec, args.iters, args.device)
+            r = bench(args.obs, size, prec, args.iters, args.device, variants)
             med = {k: statistics.median(v) for k, v in r["times"].items()}
-            rate = r["flops"] / med["compiled"]
+            rate = r["flops"] / med[fastest]
+            best[size, prec] = min(med.values())
             total = sum(r["parts"].values())
             shares = ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in r["parts"].items())
-            print(f"{size:>6} {prec:>5} {med['unfused']:>9.3f} {med['eager']:>8.3f} {med['step']:>7.3f} {med['compiled']:>10.3f} "
-                  f"{med['unfused'] / med['compiled']:>7.2f}× {r['flops'] / 1e9:>9.1f} {rate / 1e9:>8.1f} "
-                  f"{100 * rate / b16:>8.0f}% {r['compile_s']:>9.0f}  {shares}", flush=True)  # fmt: skip
+            print(f"{size:>6} {prec:>5} " + " ".join(f"{med[v]:>10.3f}" for v in variants)
+                  + f" {med['unfused'] / med[fastest]:>7.2f}× {r['flops'] / 1e9:>9.1f} {rate / 1e9:>8.1f} "
+                  f"{100 * rate / b16:>8.0f}% {r['compile_s'][fastest]:>9.0f}  {shares}", flush=True)  # fmt: skip
+    for size in args.sizes.split(","):
+        if (size, "fp32") in best and (size, "bf16") in best:
+            print(
+                f"{size}: fp32 / bf16 time of the fastest variant = {best[size, 'fp32'] / best[size, 'bf16']:.2f}"
+            )
     return 0
 
 

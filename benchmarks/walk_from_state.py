@@ -36,15 +36,17 @@ BODIES = {"passive": "presets/state/passive_walk.yaml", "torque": "presets/state
 COLOURS = {"passive": "tab:red", "torque": "tab:blue"}
 SLOPES = ["-5", "-3", "0", "3"]
 EVAL_EPISODES = 5
-TRAIN_RATIO = 64.0
+TRAIN_RATIO = 128.0
 # The same for both bodies. DreamerV2's Atari learning rates (actor 4e-5) are tuned for 10^8 frames; at this
 # budget the actor barely moves in a few thousand updates.
 AGENT = ("agent.model_lr=3e-4", "agent.actor_lr=2e-4", "agent.critic_lr=2e-4", "agent.return_norm=true",
          "agent.actor_entropy=3e-2")  # fmt: skip
 WHY = (
-    "A tiny state update with its env steps took about 0.3 s per process with both cores to the benchmark",
-    "(0.7 s when shared with other jobs): the shipped train_ratio 80 (10,000 updates) would leave no margin in",
-    "90 minutes. 64 (8,000 updates) fits with evaluation; the agent size stays tiny for the same reason. The learning rates",
+    "A tiny state update with its env steps took 0.23-0.27 s per process with both cores to the benchmark (0.7 s",
+    "when shared with other jobs), so 128 replayed steps per env step (16,000 updates, ~65 min) fits 90 minutes",
+    "with evaluation on an otherwise idle machine; the agent size stays tiny for the same reason. At 64 (8,000",
+    "updates) the passive walker stayed upright 88 % (seed 0) and 91 % (seed 1) of the time: it never fell, but its",
+    "crouched gait dipped under z0, so the remaining budget went to more updates per env step. The learning rates",
     "are raised from DreamerV2's Atari values (model 2e-4, actor 4e-5, critic 1e-4), which are tuned for",
     "10^8 frames, to 3e-4, 2e-4 and 2e-4; the same for both bodies. Returns are normalised (agent.return_norm,",
     "DreamerV3's): without it both bodies' policies collapsed onto a single action within 7,000-9,000 env",
