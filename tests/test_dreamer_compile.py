@@ -76,3 +76,21 @@ def test_compiled_update_on_cuda_matches_eager() -> None:
         out.append([{k: float(v) for k, v in ag.update(batch).items()} for _ in range(3)][-1])
     for key in ("model_loss", "actor_loss", "critic_loss"):
         assert out[1][key] == pytest.approx(out[0][key], rel=1e-3, abs=1e-5), key
+
+
+@pytest.mark.parametrize("user_dir", [None, "mine"])
+def test_inductor_cache_goes_under_home_unless_the_user_set_one(tmp_path, user_dir: str | None) -> None:
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "TORCHINDUCTOR_CACHE_DIR"} | {"HOME": str(tmp_path)}
+    if user_dir:
+        env["TORCHINDUCTOR_CACHE_DIR"] = str(tmp_path / user_dir)
+    code = (
+        "import torchrl, embody.agents.dreamerv2.agent\n"  # torchrl first: it sets torch's /tmp default
+        "from torch._inductor.runtime.cache_dir_utils import cache_dir\nprint(cache_dir())"
+    )
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    expected = tmp_path / (user_dir or ".cache/embody/torchinductor")
+    assert out.stdout.strip().splitlines()[-1] == str(expected)

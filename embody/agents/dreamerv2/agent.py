@@ -9,6 +9,7 @@ from typing import Any
 import torch
 from tensordict import TensorDict
 from torch import Tensor, nn
+from torch._inductor.runtime.cache_dir_utils import default_cache_dir
 
 from embody.agents.base import Agent
 from embody.agents.dreamerv2.behavior import Behavior
@@ -19,7 +20,9 @@ from embody.envs.keys import observation_key
 
 # Inductor's on-disk cache: a second process (or run) with the same shapes loads the compiled steps instead of
 # compiling them again. Kept out of /tmp so that it survives reboots; TORCHINDUCTOR_CACHE_DIR overrides it.
-os.environ.setdefault("TORCHINDUCTOR_CACHE_DIR", str(Path.home() / ".cache" / "embody" / "torchinductor"))
+# Importing torch (via torchrl) already wrote torch's /tmp default into the variable, so that value counts as unset.
+if os.environ.get("TORCHINDUCTOR_CACHE_DIR", default_cache_dir()) == default_cache_dir():
+    os.environ["TORCHINDUCTOR_CACHE_DIR"] = str(Path.home() / ".cache" / "embody" / "torchinductor")
 
 
 def num_actions(action_spec: Any) -> int:
