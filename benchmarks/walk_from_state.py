@@ -118,8 +118,12 @@ def _row(run: RunDir, wall_s: float) -> dict[str, float]:
     with run.eval_summary.open(newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if float(r["slope"]) == 0]
     episodes = [load_npz(p) for p in run.eval_slopes()[0.0]]
+    # Strikes of each foot (r, l), per episode: a one-legged hop shows as strikes on one foot only. The period
+    # is that of the foot that strikes more often, a stride in a walk and a hop in a hop.
+    strikes = np.array([[len(gait.foot_strikes(e["contacts"][:, k])) for k in range(2)] for e in episodes])
     periods = [
-        gait.gait_period(gait.foot_strikes(e["contacts"][:, 0]), recipe.control.dt).mean_s for e in episodes
+        gait.gait_period(gait.foot_strikes(e["contacts"][:, int(np.argmax(n))]), recipe.control.dt).mean_s
+        for e, n in zip(episodes, strikes, strict=True)
     ]
     return {
         "return": float(np.mean([float(r["return"]) for r in rows])),
@@ -128,6 +132,8 @@ def _row(run: RunDir, wall_s: float) -> dict[str, float]:
         "energy_kj": float(np.mean([float(r["energy_kj"]) for r in rows])),
         "positive_work_kj": float(np.mean([float(r["positive_work_kj"]) for r in rows])),
         "period_s": float(np.nanmean(periods)) if np.isfinite(periods).any() else float("nan"),
+        "strikes_r": float(strikes[:, 0].mean()),
+        "strikes_l": float(strikes[:, 1].mean()),
         "wall_min": _run_minutes(run) if run.done.exists() else wall_s / 60,
         "updates": float(json.loads(run.done.read_text()).get("updates", "nan"))
         if run.done.exists()
@@ -159,11 +165,11 @@ def _figures(runs: dict[str, RunDir], results: Path) -> None:
 
 def _table(rows: dict[str, dict[str, float]]) -> str:
     head = ("| body | greedy return (5 ep.) | distance in 25 s (m) | upright | Σ\\|F·v\\|dt (kJ) | positive work (kJ) "
-            "| gait period (s) | wall time (min) | updates |")  # fmt: skip
-    lines = [head, "|---|---|---|---|---|---|---|---|---|"]
+            "| foot strikes r / l | gait period (s) | wall time (min) | updates |")  # fmt: skip
+    lines = [head, "|---|---|---|---|---|---|---|---|---|---|"]
     for body, r in rows.items():
         lines.append(f"| {body} | {r['return']:.1f} | {r['distance_m']:.1f} | {100 * r['upright']:.0f} % | "
-                     f"{r['energy_kj']:.2f} | {r['positive_work_kj']:.2f} | {r['period_s']:.2f} | {r['wall_min']:.0f} | {r['updates']:.0f} |")  # fmt: skip
+                     f"{r['energy_kj']:.2f} | {r['positive_work_kj']:.2f} | {r['strikes_r']:.0f} / {r['strikes_l']:.0f} | {r['period_s']:.2f} | {r['wall_min']:.0f} | {r['updates']:.0f} |")  # fmt: skip
     return "\n".join(lines)
 
 
@@ -194,9 +200,10 @@ def main() -> None:
     total = (time.perf_counter() - start) / 60
     table = _table(rows)
     print(table)
-    print(f"benchmark wall time: {total:.0f} min")
+    what = "evaluation and figures only (--skip-training)" if args.skip_training else "benchmark"
+    print(f"{what} wall time: {total:.0f} min")
     (args.results / "walk_from_state.md").write_text(
-        f"{table}\n\nSettings: {settings}.\n\nBenchmark wall time: {total:.0f} min "
+        f"{table}\n\nSettings: {settings}.\n\nWall time of the {what}: {total:.0f} min "
         f"(`python benchmarks/walk_from_state.py --steps {args.steps}`, commit {_commit()}).\n"
     )
 

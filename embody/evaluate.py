@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 
 from embody.analysis.summary import episode_summary
 from embody.envs.keys import observation_key
@@ -59,6 +60,9 @@ def evaluate(
 
     run = open_run(run_dir)
     run.eval.mkdir(exist_ok=True)
+    torch.manual_seed(
+        seed
+    )  # the greedy actor still samples the world model's latent state: same seed, same eval
     rows = []
     agent = None
     for angle in slopes:
