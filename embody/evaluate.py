@@ -60,9 +60,8 @@ def evaluate(
 
     run = open_run(run_dir)
     run.eval.mkdir(exist_ok=True)
-    torch.manual_seed(
-        seed
-    )  # the greedy actor still samples the world model's latent state: same seed, same eval
+    # The greedy actor still samples the world model's latent state: the same seed gives the same evaluation.
+    torch.manual_seed(seed)
     rows = []
     agent = None
     for angle in slopes:
