@@ -19,7 +19,8 @@ from embody.training.checkpoint import saved_replay_capacity
 from embody.training.replay import Replay
 
 SCRIPT = """
-import sys, torch
+import signal, sys, torch
+signal.signal(signal.SIGINT, signal.default_int_handler)  # a suite started in the background inherits SIG_IGN
 torch.set_num_threads(1)
 from torchrl.envs import GymEnv
 from embody.agents.dreamerv2 import DreamerV2Config
