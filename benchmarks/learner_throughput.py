@@ -8,7 +8,7 @@ For each size and precision it times full updates (world model + actor + critic,
 * ``step``: the shipped default, the per-step functions compiled (``compile: true``, ``compile_scope: step``);
 * ``compiled``: each half of the update compiled whole (``compile_scope: graph``).
 
-``--variants`` picks a subset (``unfused`` always runs); the ``speed-up`` is the last one's.
+``--variants`` picks a subset (``unfused`` and ``eager`` always run); the ``speed-up`` is the last one's.
 
 It prints the median seconds per update, the ratio to the baseline, FLOPs per update
 (``torch.utils.flop_counter``: matmuls and convolutions), the achieved FLOP/s, and the fp32 and bf16 matmul
@@ -174,10 +174,11 @@ def main() -> int:
     p.add_argument("--threads", type=int, default=2, help="torch threads (0 = torch's default)")
     p.add_argument("--device", default="cpu")
     p.add_argument("--variants", default=",".join(VARIANTS),
-                   help="comma list; unfused is the baseline and is always run. Compiling 'compiled' (graph) takes "
+                   help="comma list; unfused (the baseline) and eager always run. Compiling 'compiled' (graph) takes "
                         "minutes per shape on 2 cores, so leave it out for a quick run")  # fmt: skip
     args = p.parse_args()
-    variants = ["unfused", *(v for v in args.variants.split(",") if v != "unfused")]
+    # unfused is the baseline; the FLOPs and the parts are measured on eager
+    variants = ["unfused", "eager", *(v for v in args.variants.split(",") if v not in ("unfused", "eager"))]
     if unknown := set(variants) - set(VARIANTS):
         p.error(f"unknown variants {sorted(unknown)}; valid: {', '.join(VARIANTS)}")
     if args.threads:
