@@ -188,22 +188,22 @@ def main() -> int:
     )
     f32, b16 = matmul_flops(torch.float32), matmul_flops(torch.bfloat16)
     print(f"matmul 2048²: fp32 {f32 / 1e9:.0f} GFLOP/s, bf16 {b16 / 1e9:.0f} GFLOP/s")
-    fastest = variants[-1]
+    shown = variants[-1]  # the speed-up column's variant
     print(f"{'size':>6} {'prec':>5} " + " ".join(f"{v + ' s':>10}" for v in variants)
           + f" {'speed-up':>8} {'GFLOP/upd':>9} {'GFLOP/s':>8} {'% bf16 mm':>9} {'compile s':>9}  parts of an eager update")  # fmt: skip
-    print(f"(speed-up, FLOP/s and compile time are those of '{fastest}' against 'unfused')")
+    print(f"(speed-up, FLOP/s and compile time are those of '{shown}' against 'unfused')")
     best: dict[tuple[str, str], float] = {}
     for size in args.sizes.split(","):
         for prec in args.precision.split(","):
             r = bench(args.obs, size, prec, args.iters, args.device, variants)
             med = {k: statistics.median(v) for k, v in r["times"].items()}
-            rate = r["flops"] / med[fastest]
+            rate = r["flops"] / med[shown]
             best[size, prec] = min(med.values())
             total = sum(r["parts"].values())
             shares = ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in r["parts"].items())
             print(f"{size:>6} {prec:>5} " + " ".join(f"{med[v]:>10.3f}" for v in variants)
-                  + f" {med['unfused'] / med[fastest]:>7.2f}× {r['flops'] / 1e9:>9.1f} {rate / 1e9:>8.1f} "
-                  f"{100 * rate / b16:>8.0f}% {r['compile_s'][fastest]:>9.0f}  {shares}", flush=True)  # fmt: skip
+                  + f" {med['unfused'] / med[shown]:>7.2f}× {r['flops'] / 1e9:>9.1f} {rate / 1e9:>8.1f} "
+                  f"{100 * rate / b16:>8.0f}% {r['compile_s'][shown]:>9.0f}  {shares}", flush=True)  # fmt: skip
     for size in args.sizes.split(","):
         if (size, "fp32") in best and (size, "bf16") in best:
             print(

@@ -120,11 +120,9 @@ def _row(run: RunDir, wall_s: float) -> dict[str, float]:
     episodes = [load_npz(p) for p in run.eval_slopes()[0.0]]
     # Strikes of each foot (r, l), per episode: a one-legged hop shows as strikes on one foot only. The period
     # is that of the foot that strikes more often, a stride in a walk and a hop in a hop.
-    strikes = np.array([[len(gait.foot_strikes(e["contacts"][:, k])) for k in range(2)] for e in episodes])
-    periods = [
-        gait.gait_period(gait.foot_strikes(e["contacts"][:, int(np.argmax(n))]), recipe.control.dt).mean_s
-        for e, n in zip(episodes, strikes, strict=True)
-    ]
+    feet = [[gait.foot_strikes(e["contacts"][:, k]) for k in range(2)] for e in episodes]
+    strikes = np.array([[len(s) for s in ep] for ep in feet])
+    periods = [gait.gait_period(max(ep, key=len), recipe.control.dt).mean_s for ep in feet]
     return {
         "return": float(np.mean([float(r["return"]) for r in rows])),
         "distance_m": float(np.mean([float(r["distance"]) for r in rows])),

@@ -123,9 +123,8 @@ def test_eval_and_analyze(runs: dict[str, Path], tmp_path: Path, capsys: pytest.
             ep = np.load(run / "eval" / slope / "ep000.npz")
             assert ep["root"].shape == (50, 3)
         assert (run / "eval" / "openloop.npz").is_file() and (run / "eval" / "frames_slope+0.npz").is_file()
-        assert (
-            main(["eval", str(run), "--slopes", "-3", "0", "--episodes", "2"]) == 0
-        )  # again: the same figures
+        # Again: the same figures.
+        assert main(["eval", str(run), "--slopes", "-3", "0", "--episodes", "2"]) == 0
         assert _rows(run / "eval" / "summary.csv") == summary
     report = tmp_path / "report"
     assert main(["analyze", *map(str, runs.values()), "-o", str(report)]) == 0
