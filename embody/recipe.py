@@ -44,11 +44,11 @@ class Strict(StrictModel):
 
 
 class ControlConfig(Strict):
-    """Timing of the task: the paper's 50 ms control step, 500-step (25 s) episodes and 1 ms physics."""
+    """Timing of the task: the paper's 50 ms control step, 500-step (25 s) episodes and 0.5 ms physics."""
 
     dt: float = Field(0.05, gt=0, le=1, description="control step [s]; one action is held this long")
     physics_dt: float = Field(
-        0.001, ge=1e-5, le=0.01, description="physics step [s]; dt must be a whole multiple of it"
+        0.0005, ge=1e-5, le=0.01, description="physics step [s]; dt must be a whole multiple of it"
     )
     episode_steps: int = Field(500, gt=0, le=100_000)
     terminate_on_fall: bool = Field(

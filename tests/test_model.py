@@ -46,7 +46,7 @@ def test_layout(name: str) -> None:
     m = composed(name).model
     assert m.nu == 6
     assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    assert m.opt.timestep == pytest.approx(0.001)
+    assert m.opt.timestep == pytest.approx(0.0005)  # docs/physics.md, "Ground contact"
     pelvis = m.body("pelvis").id
     pelvis_joints = [j for j in range(m.njnt) if m.jnt_bodyid[j] == pelvis]
     assert [m.jnt_type[j] for j in pelvis_joints] == [mujoco.mjtJoint.mjJNT_SLIDE] * 2  # x and z, no pitch

@@ -30,7 +30,7 @@ def test_a_static_load_sinks_every_body_by_load_over_stiffness(name: str) -> Non
     sim = simulation(name)
     m, d, c = sim.model, sim.data, sim.composed
     mujoco.mj_resetDataKeyframe(m, d, 0)
-    for _ in range(3000):
+    for _ in range(round(3.0 / m.opt.timestep)):
         c.before_substep(d)
         mujoco.mj_step(m, d)
     force = np.zeros(6)
@@ -60,24 +60,13 @@ def test_only_the_feet_touch_the_ground_while_upright(name: str) -> None:
     assert s.upright_non_foot == []
 
 
-# Measured on the committed contact law (1e6 N/m, 800 N·s/m, implicit), 10 seeds x 500 random actions; see
-# docs/physics.md. Both misses are free toes of bodies already down (pelvis below 0.5 m) whipping into the
-# ground: at 15 m/s a toe goes 15 mm deep within one 1 ms substep, before MuJoCo reports any contact to push back.
-PENETRATION_MISSES = {
-    "ablations/backdrivable_no_springs": "toe whips at up to 15 m/s: max 14.8 mm, p99 4.4 mm",
-}
-FORCE_MISS = "impacts of the legs at 2-7 m/s: summed 1-ms ground force 40-150 x body weight, see docs"
+# Measured on the committed contact law (1e6 N/m, 800 N·s/m, implicit, 0.5 ms substeps), 10 seeds x 500 random
+# actions; see docs/physics.md. The peaks are impacts and presses in one substep: knees landing on both caps at
+# once, a foot's ankle capsule and toe striking together, free toes whipping at 7-10 m/s, servos pressing a toe.
+FORCE_MISS = "leg impacts and servo presses: summed ground force 48-140 x body weight in one substep, see docs"
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=PENETRATION_MISSES[n]))
-        if n in PENETRATION_MISSES
-        else n
-        for n in ALL_PRESETS
-    ],
-)
+@pytest.mark.parametrize("name", ALL_PRESETS)
 def test_feet_sink_at_most_10_mm(name: str) -> None:
     pen = np.asarray(survey(name).foot_penetration)
     assert pen.max() <= 0.010, f"max {pen.max() * 1000:.1f} mm"

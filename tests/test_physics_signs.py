@@ -31,7 +31,7 @@ def _turn(name: str, actuator: str, level: float, joint: str, start: dict[str, f
     before = float(d.qpos[q])
     d.ctrl[:] = 0.0
     d.ctrl[m.actuator(f"{actuator}_r").id] = level
-    for _ in range(100):
+    for _ in range(round(0.1 / m.opt.timestep)):
         c.before_substep(d)
         mujoco.mj_step(m, d)
     return float(d.qpos[q]) - before

@@ -75,7 +75,7 @@ def test_wire_length_is_continuous_in_random_rollouts() -> None:
         mujoco.mj_forward(m, d)
         for _ in range(200):
             d.ctrl[:] = c.actions.control(int(rng.integers(len(c.actions))))
-            for _ in range(50):
+            for _ in range(round(0.05 / m.opt.timestep)):  # one control step
                 before, qvel = d.ten_length[wires].copy(), d.qvel.copy()
                 c.before_substep(d)
                 mujoco.mj_step(m, d)
@@ -149,7 +149,7 @@ def test_each_pull_of_table3_reaches_the_wire_with_the_joints_held(muscle: str, 
     held = np.setdiff1d(np.arange(m.nq), pistons)  # every dof is a 1-dof joint here, so qpos and qvel align
     pose = d.qpos[held].copy()
     d.ctrl[m.actuator(f"{muscle}_r").id] = level
-    for _ in range(2000):
+    for _ in range(round(2.0 / m.opt.timestep)):
         c.before_substep(d)
         mujoco.mj_step(m, d)
         d.qpos[held], d.qvel[held] = pose, 0.0

@@ -29,7 +29,7 @@ CASES: list[tuple[str, Path | None, str, str, str]] = [
     ("name-deleted", PASSIVE, "name: null", "name", "required field missing"),
     ("top-level-typo", PASSIVE, "nmae: x", "nmae", "did you mean 'name'"),
     # control: cross-field timing rules, ranges, finiteness
-    ("dt-not-multiple", PASSIVE, "control: {dt: 0.0015}", "control.dt", "not a whole multiple of physics_dt"),
+    ("dt-not-multiple", PASSIVE, "control: {dt: 0.00125}", "control.dt", "not a whole multiple of physics_dt"),
     (
         "physics-dt-longer",
         PASSIVE,

@@ -225,13 +225,13 @@ def test_components_reset_with_the_model_and_data_before_the_observation() -> No
 
 
 def test_one_substep_when_the_control_step_is_the_physics_step() -> None:
-    sim = Simulation(preset("passive_walk", STATE, "control.dt=0.001"))
+    sim = Simulation(preset("passive_walk", STATE, "control.dt=0.0005"))
     assert sim.substeps == 1
-    assert Simulation(preset("passive_walk", STATE, "control.dt=0.004")).substeps == 4
+    assert Simulation(preset("passive_walk", STATE, "control.dt=0.002")).substeps == 4
     sim.reset()
     t0 = sim.data.time
     sim.step(0)
-    assert sim.data.time - t0 == pytest.approx(0.001)
+    assert sim.data.time - t0 == pytest.approx(0.0005)
 
 
 def test_divergence_is_a_physics_error_naming_the_step_and_the_cause() -> None:

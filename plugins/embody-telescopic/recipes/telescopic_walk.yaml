@@ -35,7 +35,7 @@ rewards:
   pelvis_height: {z0: 0.7, weight: 1.0}
 control:
   dt: 0.05
-  physics_dt: 0.001
+  physics_dt: 0.0005  # 0.5 ms: a toe whipping at 15 m/s meets the ground within 7.5 mm (docs/physics.md)
   episode_steps: 500
 agent:
   type: dreamerv2
