@@ -204,3 +204,24 @@ def test_kl_defaults_are_dreamerv2s_dmc_pairing() -> None:
     cfg = DreamerV2Config()
     # DreamerV2 (Hafner et al. 2021), configs for DMC: KL scale 1.0 with 1 free nat, balance 0.8.
     assert (cfg.kl_scale, cfg.kl_free, cfg.kl_balance) == (1.0, 1.0, 0.8)
+
+
+@pytest.mark.parametrize("fused", [False, True])
+def test_head_outputs_keep_float32_resolution_under_bf16(fused: bool) -> None:
+    """Values near 100 (returns at discount 0.99) that differ by 0.01 stay distinct under bf16 autocast: bf16
+    alone rounds them to steps of 0.5. Both the heads called one by one and the fused stack."""
+    from embody.agents.dreamerv2.heads import stacked_mlp
+
+    a = agent(config(precision="bf16", fused_heads=fused))
+    critic, slow = a.behavior.critic, a.behavior.slow_critic
+    for head in (critic, slow):
+        torch.nn.init.zeros_(head[-1].weight)
+        torch.nn.init.constant_(head[-1].bias, 100.0)
+    feats = torch.randn(64, a.cfg.feat_size)
+    with torch.no_grad():
+        head = critic[-1]
+        head.weight[0, 0] = 0.01  # the output moves by 0.01 per unit of the first hidden feature
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            out = stacked_mlp(feats, [critic, slow])[0] if fused else critic(feats)
+    assert out.dtype == torch.float32
+    assert out.unique().numel() > 32, out.unique()[:8]

@@ -5,6 +5,9 @@ over the same model-state features. Run one after the other, each layer is a sep
 the first layer is one matmul over the concatenated weights and every later layer is one batched matmul
 (``baddbmm``) over the heads. The parameters stay the heads' own (the stack is built on each call), so each
 head keeps its optimiser and state-dict entries, and autograd routes each head's gradient back to it.
+
+Every MLP's output layer runs in float32, also under bf16 autocast: bf16 keeps 8 significant bits, so a value
+near 100 (a return at discount 0.99) is rounded to 0.5, coarser than the advantages the actor learns from.
 """
 
 from __future__ import annotations
@@ -12,6 +15,15 @@ from __future__ import annotations
 import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
+
+
+class Float32Linear(nn.Linear):
+    """A dense layer computed in float32 whatever the autocast: an MLP's output layer (see the module note)."""
+
+    def forward(self, x: Tensor) -> Tensor:
+        """(..., in) of any float dtype → (..., out) float32."""
+        with torch.autocast(x.device.type, enabled=False):
+            return F.linear(x.float(), self.weight, self.bias)
 
 
 def linears(mlp: nn.Sequential) -> list[nn.Linear]:
@@ -35,12 +47,13 @@ def stacked_mlp(x: Tensor, mlps: list[nn.Sequential]) -> list[Tensor]:
         b = torch.stack([ls[i].bias for ls in layers]).unsqueeze(1)
         h = F.elu(torch.baddbmm(b, h, w))
     last = [ls[-1] for ls in layers]
-    if len({lin.out_features for lin in last}) == 1:
+    if len({lin.out_features for lin in last}) > 1:
+        return [lin(h[k]).reshape(*lead, -1) for k, lin in enumerate(last)]
+    with torch.autocast(x.device.type, enabled=False):  # the output layer in float32, as Float32Linear
         w = torch.stack([lin.weight.t() for lin in last])
         b = torch.stack([lin.bias for lin in last]).unsqueeze(1)
-        out = torch.baddbmm(b, h, w)
-        return [out[k].reshape(*lead, -1) for k in range(n_heads)]
-    return [F.linear(h[k], lin.weight, lin.bias).reshape(*lead, -1) for k, lin in enumerate(last)]
+        out = torch.baddbmm(b, h.float(), w)
+    return [out[k].reshape(*lead, -1) for k in range(n_heads)]
 
 
 def glorot_init(module: nn.Module) -> nn.Module:

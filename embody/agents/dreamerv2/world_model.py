@@ -15,15 +15,15 @@ from tensordict import TensorDict
 from torch import Tensor, nn
 
 from embody.agents.dreamerv2.config import DreamerV2Config
-from embody.agents.dreamerv2.heads import glorot_init, stacked_mlp
+from embody.agents.dreamerv2.heads import Float32Linear, glorot_init, stacked_mlp
 
 
 def mlp(inp: int, out: int, units: int, layers: int) -> nn.Sequential:
-    """A DreamerV2 MLP: ``layers`` dense ELU layers of ``units`` then a linear output."""
+    """A DreamerV2 MLP: ``layers`` dense ELU layers of ``units`` then a linear output, in float32."""
     mods: list[nn.Module] = []
     for i in range(layers):
         mods += [nn.Linear(inp if i == 0 else units, units), nn.ELU()]
-    mods.append(nn.Linear(units if layers else inp, out))
+    mods.append(Float32Linear(units if layers else inp, out))
     return nn.Sequential(*mods)
 
 
