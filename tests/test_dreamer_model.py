@@ -219,8 +219,7 @@ def test_head_outputs_keep_float32_resolution_under_bf16(fused: bool) -> None:
         torch.nn.init.constant_(head[-1].bias, 100.0)
     feats = torch.randn(64, a.cfg.feat_size)
     with torch.no_grad():
-        head = critic[-1]
-        head.weight[0, 0] = 0.01  # the output moves by 0.01 per unit of the first hidden feature
+        critic[-1].weight[0, 0] = 0.01  # the output moves by 0.01 per unit of the first hidden feature
         with torch.autocast("cpu", dtype=torch.bfloat16):
             out = stacked_mlp(feats, [critic, slow])[0] if fused else critic(feats)
     assert out.dtype == torch.float32

@@ -30,7 +30,7 @@ def test_energy_change_is_actuator_work_minus_damping(name: str, action: int) ->
     signed = float(np.sum(2 * step.diagnostics["work_pos"] - step.diagnostics["work_abs"]))
     damped = step.diagnostics["damping_work"]
     assert d.ncon == 0 and damped.sum() > 0.05
-    # Within 5 % of the energy moved: power is sampled at the start of each 1 ms substep, while the integrator
+    # Within 5 % of the energy moved: power is sampled at the start of each 0.5 ms substep, while the integrator
     # (implicit in the damping) moves the velocity within it.
     moved = abs(signed) + damped.sum()
     assert float(d.energy.sum()) - energy0 == pytest.approx(signed - damped.sum(), abs=0.05 * moved)
