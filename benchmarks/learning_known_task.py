@@ -9,6 +9,10 @@ random policy gets about 22). Any Gymnasium id with discrete actions works (``--
 CartPole's, so other tasks only print.
 
     python benchmarks/learning_known_task.py [--task CartPole-v1] [--seeds 0,1,2] [--jobs 3] [--out runs/known]
+        [--agent KEY=VALUE ...] [--train KEY=VALUE ...]
+
+``--agent`` and ``--train`` override one field of the agent or train config for a probe; the check is of the
+defaults. ``benchmarks/known_task_diagnosis.py`` then says how a run's episodes end.
 """
 
 from __future__ import annotations
@@ -29,7 +33,8 @@ BOOKKEEPING = {"eval_every": 0, "checkpoint_every": 10**9, "save_episodes": Fals
 
 
 def run(task: str = "CartPole-v1", steps: int = 20_000, seed: int = 0, out: str | Path = "runs/known",
-        progress: bool = False, threads: int = 1, **agent_overrides: Any) -> tuple[list[tuple[int, float]], float, float]:  # fmt: skip
+        progress: bool = False, threads: int = 1, train_overrides: dict[str, Any] | None = None,
+        **agent_overrides: Any) -> tuple[list[tuple[int, float]], float, float]:  # fmt: skip
     """Train one seed; return ([(env_step, return) per episode], last-10-episode mean, wall seconds)."""
     import torch
     from torchrl.envs import GymEnv
@@ -41,7 +46,7 @@ def run(task: str = "CartPole-v1", steps: int = 20_000, seed: int = 0, out: str 
     torch.set_num_threads(threads)
     t0 = time.time()
     agent = DreamerV2Config(**{"size": "tiny", **agent_overrides})
-    cfg = TrainConfig(steps=steps, seed=seed, **BOOKKEEPING)
+    cfg = TrainConfig(steps=steps, seed=seed, **{**BOOKKEEPING, **(train_overrides or {})})
     run_dir = Path(out) / task / f"seed{seed}"
     train(lambda: GymEnv(task), agent, cfg, run_dir, force=True, progress=progress)
     with (run_dir / "metrics.csv").open() as f:
@@ -83,12 +88,14 @@ def main() -> int:
     p.add_argument("--threads", type=int, default=1, help="torch threads per process")
     p.add_argument("--out", default="runs/known")
     p.add_argument("--agent", action="append", default=[], metavar="KEY=VALUE", help="agent config override")
+    p.add_argument("--train", action="append", default=[], metavar="KEY=VALUE", help="train config override")
     args = p.parse_args()
-    over = {k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in args.agent)}
+    over, train_over = ({k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in items)}
+                        for items in (args.agent, args.train))  # fmt: skip
     seeds = [int(s) for s in args.seeds.split(",")]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         futures = {
-            s: pool.submit(run, args.task, args.steps, s, args.out, False, args.threads, **over)
+            s: pool.submit(run, args.task, args.steps, s, args.out, False, args.threads, train_over, **over)
             for s in seeds
         }
         results = {s: f.result() for s, f in futures.items()}

@@ -1,0 +1,101 @@
+"""Why a known-task run stops improving: how its learned policy's episodes end, and how well its world model
+predicts those ends.
+
+Reads one run directory of ``benchmarks/learning_known_task.py`` (its final checkpoint: weights and replay) and
+prints, for sampled and for greedy actions, each episode's length and why it ended (for CartPole-v1: the cart
+left the track, |x| > 2.4, or the pole fell, |θ| > 12°), then the discount head's predicted continuation ĉ on
+the replay's terminal rows against the rest (as in training: 50-row slices from the zero state) and how well it
+ranks them (ROC AUC; 1 is perfect).
+
+    python benchmarks/known_task_diagnosis.py runs/known/CartPole-v1/seed0 [--episodes 8]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import torch
+import yaml
+
+
+def why(task: str, length: int, final: torch.Tensor, limit: int) -> str:
+    """The reason an episode ended, where the task's rules are known."""
+    if length >= limit:
+        return "time"
+    if task == "CartPole-v1":
+        return "cart off the track" if abs(float(final[0])) > 2.4 else "pole fell"
+    return "terminated"
+
+
+def auc(score: torch.Tensor, label: torch.Tensor) -> float:
+    """Probability that a random positive scores above a random negative (ties count half)."""
+    pos, neg = score[label], score[~label]
+    greater = (pos[:, None] > neg[None, :]).float().mean()
+    ties = (pos[:, None] == neg[None, :]).float().mean()
+    return float(greater + 0.5 * ties)
+
+
+def main() -> int:
+    """Load the run, play episodes, score the discount head on the replay."""
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("run", type=Path, help="a run directory (…/<task>/seed<N>)")
+    p.add_argument("--episodes", type=int, default=8)
+    args = p.parse_args()
+    import gymnasium
+    from torchrl.envs import GymEnv
+
+    from embody.agents.dreamerv2 import DreamerV2Config
+    from embody.training.checkpoint import checkpoint_dirs, load_checkpoint
+    from embody.training.episode import run_episode
+    from embody.training.loop import make_agent
+    from embody.training.replay import Replay
+
+    task = args.run.parent.name
+    recipe = yaml.safe_load((args.run / "recipe.resolved.yaml").read_text())
+    env = GymEnv(task)
+    agent = make_agent(DreamerV2Config(**{**recipe["agent"], "compile": False}),
+                       env.observation_spec, env.action_spec, "cpu")  # fmt: skip
+    newest = checkpoint_dirs(args.run / "checkpoints")[0]
+    capacity = json.loads((newest / "replay" / "replay.json").read_text())["capacity"]
+    T = agent.sequence_shape[1]
+    replay = Replay(capacity, "observation", agent.num_actions, T)
+    load_checkpoint(args.run / "checkpoints", agent, replay)
+    limit = gymnasium.spec(task).max_episode_steps or 10**9
+    torch.manual_seed(0)
+    for explore in (True, False):
+        ends = [run_episode(env, agent, "observation", explore) for _ in range(args.episodes)]
+        listed = ", ".join(f"{e.length} ({why(task, e.length, e.obs[-1], limit)})" for e in ends)
+        print(f"{'sampled' if explore else 'greedy'} actions: {listed}")
+
+    rows = replay.buffer.storage[: (len(replay) // T) * T]
+    obs = rows["observation"].reshape(-1, T, rows["observation"].shape[-1])
+    first = rows["is_first"].reshape(-1, T).clone()
+    first[:, 0] = True
+    onehot = torch.nn.functional.one_hot(rows["action"].long(), agent.num_actions).float()
+    action = onehot.reshape(-1, T, agent.num_actions)
+    wm = agent.world_model
+    with torch.no_grad():
+        post, _, _ = wm.rssm.observe(wm.encode(obs), action, first)
+        cont = torch.sigmoid(wm.discount(post.feat()).squeeze(-1)).reshape(-1)
+    terminal = rows["is_terminal"].reshape(-1)
+    final = obs.reshape(-1, obs.shape[-1])
+    print(f"replay: {len(terminal)} rows, {int(terminal.sum())} terminal")
+    groups = {"every terminal row": terminal}
+    if task == "CartPole-v1":
+        groups["cart off the track"] = terminal & (final[:, 0].abs() > 2.4)
+        groups["pole fell"] = terminal & (final[:, 2].abs() > 12 * math.pi / 180)
+    for name, mask in groups.items():
+        if mask.any():
+            print(f"  ĉ on {name} ({int(mask.sum())}): mean {float(cont[mask].mean()):.3f}")
+    print(
+        f"  ĉ on the other rows: mean {float(cont[~terminal].mean()):.3f}; ROC AUC {auc(-cont, terminal):.3f}"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
