@@ -66,6 +66,7 @@ def main() -> int:
     load_checkpoint(args.run / "checkpoints", agent, replay)
     limit = gymnasium.spec(task).max_episode_steps or 10**9
     torch.manual_seed(0)
+    env.set_seed(0)
     for explore in (True, False):
         ends = [run_episode(env, agent, "observation", explore) for _ in range(args.episodes)]
         listed = ", ".join(f"{e.length} ({why(task, e.length, e.obs[-1], limit)})" for e in ends)
