@@ -13,7 +13,6 @@ ranks them (ROC AUC; 1 is perfect).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -22,12 +21,17 @@ import torch
 import yaml
 
 
+def cart_off_track(obs: torch.Tensor) -> torch.Tensor:
+    """CartPole-v1's rule: the episode ends when the cart is more than 2.4 from the centre (obs[..., 0])."""
+    return obs[..., 0].abs() > 2.4
+
+
 def why(task: str, length: int, final: torch.Tensor, limit: int) -> str:
     """The reason an episode ended, where the task's rules are known."""
     if length >= limit:
         return "time"
     if task == "CartPole-v1":
-        return "cart off the track" if abs(float(final[0])) > 2.4 else "pole fell"
+        return "cart off the track" if bool(cart_off_track(final)) else "pole fell"
     return "terminated"
 
 
@@ -49,7 +53,7 @@ def main() -> int:
     from torchrl.envs import GymEnv
 
     from embody.agents.dreamerv2 import DreamerV2Config
-    from embody.training.checkpoint import checkpoint_dirs, load_checkpoint
+    from embody.training.checkpoint import load_checkpoint, saved_replay_capacity
     from embody.training.episode import run_episode
     from embody.training.loop import make_agent
     from embody.training.replay import Replay
@@ -59,8 +63,9 @@ def main() -> int:
     env = GymEnv(task)
     agent = make_agent(DreamerV2Config(**{**recipe["agent"], "compile": False}),
                        env.observation_spec, env.action_spec, "cpu")  # fmt: skip
-    newest = checkpoint_dirs(args.run / "checkpoints")[0]
-    capacity = json.loads((newest / "replay" / "replay.json").read_text())["capacity"]
+    capacity = saved_replay_capacity(args.run / "checkpoints")
+    if capacity is None:
+        raise SystemExit(f"{args.run}: no checkpoint with a replay")
     T = agent.sequence_shape[1]
     replay = Replay(capacity, "observation", agent.num_actions, T)
     load_checkpoint(args.run / "checkpoints", agent, replay)
@@ -87,7 +92,7 @@ def main() -> int:
     print(f"replay: {len(terminal)} rows, {int(terminal.sum())} terminal")
     groups = {"every terminal row": terminal}
     if task == "CartPole-v1":
-        groups["cart off the track"] = terminal & (final[:, 0].abs() > 2.4)
+        groups["cart off the track"] = terminal & cart_off_track(final)
         groups["pole fell"] = terminal & (final[:, 2].abs() > 12 * math.pi / 180)
     for name, mask in groups.items():
         if mask.any():
