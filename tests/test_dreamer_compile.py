@@ -20,10 +20,14 @@ def _losses(pixels: bool, steps: int = 2, **over: object) -> list[dict[str, floa
     return out
 
 
-@pytest.mark.parametrize(("pixels", "scope"), [(False, "graph"), (True, "graph"), (False, "step")])
-def test_compiled_and_eager_updates_give_the_same_losses(pixels: bool, scope: str) -> None:
-    eager = _losses(pixels, compile=False)
-    compiled = _losses(pixels, compile=True, compile_scope=scope)
+# mix 1: the actor's gradient backpropagated through the imagined dynamics
+CASES = [(False, "graph", 0.0), (True, "graph", 0.0), (False, "step", 0.0), (False, "step", 1.0)]
+
+
+@pytest.mark.parametrize(("pixels", "scope", "mix"), CASES)
+def test_compiled_and_eager_updates_give_the_same_losses(pixels: bool, scope: str, mix: float) -> None:
+    eager = _losses(pixels, compile=False, actor_grad_mix=mix)
+    compiled = _losses(pixels, compile=True, compile_scope=scope, actor_grad_mix=mix)
     for e, c in zip(eager, compiled, strict=True):  # the second update runs on weights the first one changed
         for key in (
             "model_loss",

@@ -231,10 +231,11 @@ def _lambda_returns(r: list[float], c: list[float], v: list[float], gamma: float
     return R[:H]
 
 
-def test_behaviour_loss_targets_advantages_and_weights() -> None:
+@pytest.mark.parametrize("mix", [0.0, 0.25])
+def test_behaviour_loss_targets_advantages_and_weights(mix: float) -> None:
     H, N = 4, 2
     cfg = config(
-        horizon=H, fused_heads=False
+        horizon=H, fused_heads=False, actor_grad_mix=mix
     )  # hand-made heads below; the fused stack is tested against these
     beh = Behavior(cfg, 3)
     # State t of trajectory n: columns (reward on arrival, discount probability, slow value, critic value).
@@ -258,16 +259,43 @@ def test_behaviour_loss_targets_advantages_and_weights() -> None:
     (actor_loss + critic_loss).backward()
     gamma, lam, eta = 0.99, 0.95, 1e-3
     c_used = [[1.0 if ci == 1.0 else 1 / (1 + math.exp(-logit(ci))) for ci in row] for row in c]
-    critic_expected = 0.0
+    critic_expected = actor_expected = 0.0
     for n, alive in ((0, 1.0), (1, 0.0)):
         R = _lambda_returns(r[n], c_used[n], v[n], gamma, lam)
         w = [alive * math.prod(gamma * c_used[n][i] for i in range(1, t + 1)) for t in range(H)]
         for t in range(H):
             advantage = R[t] - v[n][t]  # the slow critic of the state the action was taken in
-            assert logp.grad[t, n].item() == pytest.approx(-w[t] * advantage / (H * N), rel=1e-5, abs=1e-9)
+            score = -(1 - mix) * w[t] * advantage / (H * N)  # REINFORCE's share of the actor's gradient
+            assert logp.grad[t, n].item() == pytest.approx(score, rel=1e-5, abs=1e-9)
             assert ent.grad[t, n].item() == pytest.approx(-w[t] * eta / (H * N), rel=1e-5, abs=1e-12)
             critic_expected += w[t] * 0.5 * (u[n][t] - R[t]) ** 2 / (H * N)
+            actor_expected -= w[t] * mix * R[t] / (H * N)  # log-probs and entropies are 0 here
     assert critic_loss.item() == pytest.approx(critic_expected, rel=1e-5)
+    assert actor_loss.item() == pytest.approx(actor_expected, rel=1e-5, abs=1e-9)
+
+
+def test_dynamics_gradient_reaches_the_actor_through_imagination_and_leaves_the_world_model_alone() -> None:
+    replay = synthetic_replay(pixels=False)
+    for mix in (0.0, 1.0):
+        a = make_agent(seed=3, actor_grad_mix=mix, actor_entropy=0.0)
+        batch = replay.sample(4)
+        post, _ = a._update_world_model(batch)
+        start = type(post)(post.h.reshape(-1, post.h.shape[-1]), post.z.reshape(-1, *post.z.shape[-2:]))
+        actor_loss, critic_loss, _ = a.behavior.loss(a.world_model, start, batch["is_terminal"].reshape(-1))
+        rssm = a.world_model.rssm
+        heads = [*a.world_model.reward.parameters(), *rssm.img_in.parameters(), *rssm.prior_net.parameters()]
+        through = torch.autograd.grad(actor_loss, heads, retain_graph=True, allow_unused=True)
+        if mix == 0:  # REINFORCE: the rollout carries no gradient
+            assert all(g is None for g in through)
+        else:  # the λ-returns' gradient flows back through the reward head and the prior
+            assert all(g is not None for g in through) and sum(g.abs().sum() for g in through) > 0
+        for p in a.world_model.parameters():
+            p.grad = None
+        before = [p.detach().clone() for p in a.behavior.actor.parameters()]
+        behaviour = [(a.behavior.actor, a.actor_opt), (a.behavior.critic, a.critic_opt)]
+        a._clip_step(actor_loss + critic_loss, behaviour)
+        assert all(p.grad is None for p in a.world_model.parameters())  # the step fills only its own modules'
+        assert any(not torch.equal(x, p) for x, p in zip(before, a.behavior.actor.parameters(), strict=True))
 
 
 # ---------------------------------------------------------------- checkpoint → the next update

@@ -104,7 +104,8 @@ class DreamerV2Agent(Agent):
         Returns the pre-clip norms (0-d tensors)."""
         for _, opt in parts:
             opt.zero_grad(set_to_none=True)
-        loss.backward()
+        # only these modules' gradients: dynamics backpropagation passes through the world model's weights
+        loss.backward(inputs=[p for module, _ in parts for p in module.parameters()])
         norms = [
             nn.utils.clip_grad_norm_(module.parameters(), self.cfg.grad_clip).detach() for module, _ in parts
         ]
@@ -135,8 +136,8 @@ class DreamerV2Agent(Agent):
         terminal = batch["is_terminal"].reshape(-1)
         actor_loss, critic_loss, bmetrics = self.behavior.loss(self.world_model, start, terminal)
         metrics.update(bmetrics)
-        # The two losses share no parameters (imagined features are detached from the critic, returns and
-        # advantages from both), so one backward pass of their sum gives each its own gradient.
+        # The two losses share no parameters (imagined features and returns are detached from the critic, the
+        # advantages from the actor), so one backward pass of their sum gives each its own gradient.
         metrics["actor_grad_norm"], metrics["critic_grad_norm"] = self._clip_step(
             actor_loss + critic_loss,
             [(self.behavior.actor, self.actor_opt), (self.behavior.critic, self.critic_opt)],

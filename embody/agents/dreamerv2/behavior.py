@@ -1,5 +1,6 @@
-"""DreamerV2 behaviour learning: imagination, λ-returns, a REINFORCE actor with entropy, an MSE critic and
-its slow target copied every ``slow_critic_update`` updates."""
+"""DreamerV2 behaviour learning: imagination, λ-returns, an actor with entropy (REINFORCE gradients, dynamics
+backpropagation through the imagined rollout, or a mix), an MSE critic and its slow target copied every
+``slow_critic_update`` updates."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from embody.agents.dreamerv2.world_model import (
     autocast,
     mlp,
     sample_onehot,
+    sample_straight_through,
 )
 
 
@@ -49,19 +51,28 @@ class Behavior(nn.Module):
     def imagine_step(self, feat: Tensor, h: Tensor, u_action: Tensor, u_state: Tensor) -> tuple[Tensor, ...]:
         """One imagined step from the state (h, z) with features ``feat`` = [h, z]: the actor's action (sampled
         with ``u_action`` (N, 1)), its log-prob and entropy (with actor gradients), and the prior's next state
-        (sampled with ``u_state`` (N, S, 1), no gradients) → (next feat, next h, log-prob (N,), entropy (N,))."""
+        (sampled with ``u_state`` (N, S, 1)) → (next feat, next h, log-prob (N,), entropy (N,)). With
+        ``actor_grad_mix`` > 0 the action and the state are straight-through samples and the actor's gradient
+        flows through the dynamics; with 0 the dynamics run without gradients."""
         assert self.wm is not None
-        rssm = self.wm.rssm
+        rssm, dynamics = self.wm.rssm, self.cfg.actor_grad_mix > 0
         with autocast(self.cfg.precision, h.device):
             logits = self.actor(feat).float()
         logp = torch.log_softmax(logits, -1)
-        action = sample_onehot(logp.detach().exp(), u_action)
-        logp_action = (action * logp).sum(-1)
+        if dynamics:
+            action = sample_straight_through(logits, u_action)
+        else:
+            action = sample_onehot(logp.detach().exp(), u_action)
+        logp_action = (action.detach() * logp).sum(-1)
         entropy = -(logp.exp() * logp).sum(-1)
-        with torch.no_grad(), autocast(self.cfg.precision, h.device):
+        grad = dynamics and torch.is_grad_enabled()
+        with torch.set_grad_enabled(grad), autocast(self.cfg.precision, h.device):
             z = feat[:, rssm.deter :].reshape(-1, rssm.stoch, rssm.classes)
             h, prior = rssm.img_step(State(h, z), action)
-            z = sample_onehot(torch.softmax(prior.float(), -1), u_state)  # no gradient flows through dynamics
+            if dynamics:
+                z = sample_straight_through(prior, u_state)
+            else:
+                z = sample_onehot(torch.softmax(prior.float(), -1), u_state)
             h = h.float()
         return torch.cat([h, z.flatten(-2)], -1), h, logp_action, entropy
 
@@ -88,9 +99,11 @@ class Behavior(nn.Module):
         return torch.rand(h, n, 1, device=device), torch.rand(h, n, stoch, 1, device=device)
 
     def targets(self, wm: WorldModel, feats: Tensor) -> tuple[Tensor, Tensor, Tensor]:
-        """Without gradients: r̂ and ĉ of feats[1:] and the slow critic's value of every feat, (H, N) (H, N)
-        (H+1, N). With ``fused_heads`` the three heads run as one stack over all H+1 feats."""
-        with torch.no_grad(), autocast(self.cfg.precision, feats.device):
+        """r̂ and ĉ of feats[1:] and the slow critic's value of every feat, (H, N) (H, N) (H+1, N), with gradients
+        to the feats only for dynamics backpropagation (``actor_grad_mix`` > 0). With ``fused_heads`` the three
+        heads run as one stack over all H+1 feats."""
+        grad = self.cfg.actor_grad_mix > 0 and torch.is_grad_enabled()
+        with torch.set_grad_enabled(grad), autocast(self.cfg.precision, feats.device):
             if self.cfg.fused_heads:
                 reward, disc, slow = stacked_mlp(feats, [wm.reward, wm.discount, self.slow_critic])
                 reward, disc = reward[1:], disc[1:]
@@ -119,22 +132,26 @@ class Behavior(nn.Module):
     ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
         """The losses of an imagined rollout (feats (H+1, N, F), log-probs and entropies (H, N)):
 
-        actor: −w_t·(log π(a_t|s_t)·sg(R_t − v_slow(s_t)) + η·H[π(s_t)]), critic: w_t·½(v(s_t) − sg(R_t))²,
-        both averaged over (H, N); w_t = (1 − terminal(s_0))·Π_{i≤t} γ·ĉ(s_i) is the chance s_t is reached."""
+        actor: −w_t·(ρ·R_t + (1 − ρ)·log π(a_t|s_t)·sg(R_t − v_slow(s_t)) + η·H[π(s_t)]) with ρ =
+        ``actor_grad_mix`` (R_t's gradient flows back through the imagined dynamics), critic:
+        w_t·½(v(s_t) − sg(R_t))², both averaged over (H, N); w_t = (1 − terminal(s_0))·Π_{i≤t} γ·ĉ(s_i) is the
+        chance s_t is reached (no gradient)."""
         assert self.wm is not None
         cfg = self.cfg
+        mix = cfg.actor_grad_mix
         reward, cont, slow = self.targets(self.wm, feats)
+        target = lambda_return(reward, slow[1:], cfg.discount * cont, cfg.discount_lambda)
         with torch.no_grad():
-            disc = cfg.discount * cont
-            target = lambda_return(reward, slow[1:], disc, cfg.discount_lambda)
+            disc = cfg.discount * cont.detach()
             alive0 = 1.0 - is_terminal.float()
             weight = alive0 * torch.cumprod(torch.cat([torch.ones_like(disc[:1]), disc[:-1]]), 0)
-            advantage = target - slow[:-1]
-            if cfg.return_norm:
-                advantage = advantage / self._return_scale(target).clamp(min=1.0)
-        actor_loss = -(weight * (logp * advantage + cfg.actor_entropy * ent)).mean()
+            scale = self._return_scale(target.detach()).clamp(min=1.0) if cfg.return_norm else 1.0
+            advantage = (target.detach() - slow[:-1].detach()) / scale
+        objective = (1 - mix) * logp * advantage + (mix * target / scale if mix > 0 else 0.0)
+        actor_loss = -(weight * (objective + cfg.actor_entropy * ent)).mean()
+        target = target.detach()
         with autocast(cfg.precision, feats.device):
-            value = self.critic(feats[:-1]).squeeze(-1).float()
+            value = self.critic(feats[:-1].detach()).squeeze(-1).float()
         critic_loss = (weight * 0.5 * (value - target).pow(2)).mean()
         metrics = {"actor_loss": actor_loss, "critic_loss": critic_loss, "actor_entropy": ent.mean(),
                    "imag_return": target.mean(), "imag_reward": reward.mean()}  # fmt: skip

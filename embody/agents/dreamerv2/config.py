@@ -4,7 +4,8 @@ The world model's KL term is DreamerV2's DMC pairing (scale 1.0 with 1 free nat)
 continuous physics seen through a camera, which is what the paper's robots are; Atari's pairing is scale 0.1
 with no free nats. Mixing the two (0.1 with 1 free nat) leaves the prior with an effective weight of 0.08 and
 no gradient whenever the batch's KL is under 1 nat. The actor is Atari's (REINFORCE gradients and entropy
-1e-3, since the actions are discrete), as are the discount head's loss scale (DMC tasks never terminate, so
+1e-3, since the actions are discrete; ``actor_grad_mix`` selects DMC's dynamics backpropagation, which
+CartPole did not favour: README), as are the discount head's loss scale (DMC tasks never terminate, so
 DMC has no discount head) and the learning rates.
 
 Every field can be overridden from a recipe's ``agent:`` section. Size-dependent fields default to ``None``
@@ -81,6 +82,9 @@ class DreamerV2Config(StrictModel):
     discount_lambda: float = Field(0.95, ge=0, le=1)
     horizon: int = Field(15, gt=0, le=1000)
     actor_entropy: float = Field(1e-3, ge=0)
+    # Share of the actor's gradient from backpropagating the λ-returns through the imagined dynamics
+    # (straight-through samples), the rest REINFORCE: 0 is DreamerV2's Atari choice, 1 its DMC one.
+    actor_grad_mix: float = Field(0.0, ge=0, le=1)
     # DreamerV3's return normalisation: advantages divided by max(1, S), S an EMA (decay 0.99) of the 5-95 %
     # range of the imagined returns. Off is DreamerV2. Dense per-step rewards (the paper's, about -1.2 to 1
     # every step) give returns ~100x an Atari game's clipped sparse ones, which leaves the entropy bonus
