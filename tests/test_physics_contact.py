@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from physics_survey import ALL_PRESETS, simulation, state_recipe, survey
 
-STIFFNESS = 3e5  # the slope's default ground stiffness [N/m] (docs/physics.md)
+STIFFNESS = 1e6  # the slope's default ground stiffness [N/m] (docs/physics.md)
 
 
 # Every preset that stands unaided: without its ankle spring the passive model folds at the ankle, and the

@@ -6,7 +6,7 @@ The slope also owns the contact model: a ground of absolute stiffness k [N/m] an
 for every body, integrated implicitly. Each ground contact pushes f = max(0, k·p + c·ṗ') along its normal, with p
 the depth at the start of the substep and ṗ' the sinking rate at its end, solved jointly with the whole body's
 dynamics (backward Euler in the damper), so an 83 g toe and a 22.83 kg·m² servo leg meet the same ground. The
-step is stable for every mass while k·h < 2·c (h the timestep; k·h/c = 0.075 at the default 0.5 ms).
+step is stable for every mass while k·h < 2·c (h the timestep; k·h/c = 0.625 at the default 0.5 ms).
 
 MuJoCo's soft contact solves J·a + R·f = a_ref. Writing the law above in that form gives R = 1/(c·h) and
 a_ref = k·p/(c·h) - v/h (h the timestep, v the normal velocity): both fixed numbers, independent of the body.
@@ -27,8 +27,8 @@ from pydantic import Field
 
 from embody.components import ComponentConfig, Terrain
 
-STIFFNESS = 3e5  # [N/m]: a static load of 20 body weights on one toe sinks 4.2 mm (docs/physics.md)
-DAMPING = 2000.0  # [N·s/m]: a landing robot stops on the ground instead of bouncing (docs/physics.md)
+STIFFNESS = 1e6  # [N/m]: a static load of 20 body weights on one toe sinks 1.2 mm (docs/physics.md)
+DAMPING = 800.0  # [N·s/m]: chosen by the screening in docs/physics.md
 
 
 class SlopeConfig(ComponentConfig):
