@@ -48,6 +48,11 @@ class Behavior(nn.Module):
         self.register_buffer("return_scale", torch.zeros(()))  # 0: not yet measured (see return_norm)
         self.wm: WorldModel | None = None  # set by ``imagine`` (not a submodule); read by ``imagine_step``
 
+    @property
+    def backprop_dynamics(self) -> bool:
+        """Whether the actor's gradient flows through the imagined rollout (``actor_grad_mix`` > 0)."""
+        return self.cfg.actor_grad_mix > 0
+
     def imagine_step(self, feat: Tensor, h: Tensor, u_action: Tensor, u_state: Tensor) -> tuple[Tensor, ...]:
         """One imagined step from the state (h, z) with features ``feat`` = [h, z]: the actor's action (sampled
         with ``u_action`` (N, 1)), its log-prob and entropy (with actor gradients), and the prior's next state
@@ -55,7 +60,7 @@ class Behavior(nn.Module):
         ``actor_grad_mix`` > 0 the action and the state are straight-through samples and the actor's gradient
         flows through the dynamics; with 0 the dynamics run without gradients."""
         assert self.wm is not None
-        rssm, dynamics = self.wm.rssm, self.cfg.actor_grad_mix > 0
+        rssm, dynamics = self.wm.rssm, self.backprop_dynamics
         with autocast(self.cfg.precision, h.device):
             logits = self.actor(feat).float()
         logp = torch.log_softmax(logits, -1)
@@ -69,10 +74,7 @@ class Behavior(nn.Module):
         with torch.set_grad_enabled(grad), autocast(self.cfg.precision, h.device):
             z = feat[:, rssm.deter :].reshape(-1, rssm.stoch, rssm.classes)
             h, prior = rssm.img_step(State(h, z), action)
-            if dynamics:
-                z = sample_straight_through(prior, u_state)
-            else:
-                z = sample_onehot(torch.softmax(prior.float(), -1), u_state)
+            z = sample_straight_through(prior, u_state)  # without gradients, a plain one-hot sample
             h = h.float()
         return torch.cat([h, z.flatten(-2)], -1), h, logp_action, entropy
 
@@ -102,7 +104,7 @@ class Behavior(nn.Module):
         """r̂ and ĉ of feats[1:] and the slow critic's value of every feat, (H, N) (H, N) (H+1, N), with gradients
         to the feats only for dynamics backpropagation (``actor_grad_mix`` > 0). With ``fused_heads`` the three
         heads run as one stack over all H+1 feats."""
-        grad = self.cfg.actor_grad_mix > 0 and torch.is_grad_enabled()
+        grad = self.backprop_dynamics and torch.is_grad_enabled()
         with torch.set_grad_enabled(grad), autocast(self.cfg.precision, feats.device):
             if self.cfg.fused_heads:
                 reward, disc, slow = stacked_mlp(feats, [wm.reward, wm.discount, self.slow_critic])
@@ -140,14 +142,15 @@ class Behavior(nn.Module):
         cfg = self.cfg
         mix = cfg.actor_grad_mix
         reward, cont, slow = self.targets(self.wm, feats)
-        target = lambda_return(reward, slow[1:], cfg.discount * cont, cfg.discount_lambda)
+        disc = cfg.discount * cont
+        target = lambda_return(reward, slow[1:], disc, cfg.discount_lambda)
         with torch.no_grad():
-            disc = cfg.discount * cont.detach()
+            disc = disc.detach()
             alive0 = 1.0 - is_terminal.float()
             weight = alive0 * torch.cumprod(torch.cat([torch.ones_like(disc[:1]), disc[:-1]]), 0)
             scale = self._return_scale(target.detach()).clamp(min=1.0) if cfg.return_norm else 1.0
             advantage = (target.detach() - slow[:-1].detach()) / scale
-        objective = (1 - mix) * logp * advantage + (mix * target / scale if mix > 0 else 0.0)
+        objective = (1 - mix) * logp * advantage + (mix * target / scale if self.backprop_dynamics else 0.0)
         actor_loss = -(weight * (objective + cfg.actor_entropy * ent)).mean()
         target = target.detach()
         with autocast(cfg.precision, feats.device):

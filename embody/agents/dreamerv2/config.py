@@ -4,9 +4,9 @@ The world model's KL term is DreamerV2's DMC pairing (scale 1.0 with 1 free nat)
 continuous physics seen through a camera, which is what the paper's robots are; Atari's pairing is scale 0.1
 with no free nats. Mixing the two (0.1 with 1 free nat) leaves the prior with an effective weight of 0.08 and
 no gradient whenever the batch's KL is under 1 nat. The actor is Atari's (REINFORCE gradients and entropy
-1e-3, since the actions are discrete; ``actor_grad_mix`` selects DMC's dynamics backpropagation, which
-did not reach the CartPole floor either: README), as are the discount head's loss scale (DMC tasks never terminate, so
-DMC has no discount head) and the learning rates.
+1e-3, since the actions are discrete; ``actor_grad_mix`` selects DMC's dynamics backpropagation, which did
+not reach the CartPole floor either: README), as are the discount head's loss scale (DMC tasks never
+terminate, so DMC has no discount head) and the learning rates.
 
 Every field can be overridden from a recipe's ``agent:`` section. Size-dependent fields default to ``None``
 and are filled from ``SIZES[size]`` unless the recipe sets them explicitly.
