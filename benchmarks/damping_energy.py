@@ -14,17 +14,15 @@ from pathlib import Path
 import numpy as np
 
 from embody.analysis.energy import damping_share
-from embody.recipe import validate
-from embody.recipe_source import read_raw
+from embody.recipe import load
 from embody.sim.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def episodes(raw: dict, n: int) -> tuple[float, float, float]:
+def episodes(preset: str, n: int, sets: tuple[str, ...] = ()) -> tuple[float, float, float]:
     """Mean actuator energy [kJ] and the shares damped in joints and in wires over n random episodes."""
-    raw = {**raw, "observation": {"type": "state"}}
-    sim = Simulation(validate(raw, raw["name"]))
+    sim = Simulation(load(ROOT / "presets" / f"{preset}.yaml", ["observation.type=state", *sets]))
     energy, joint, wire = [], [], []
     for seed in range(n):
         sim.seed(seed)
@@ -47,15 +45,13 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=3)
     args = parser.parse_args()
-    passive = episodes(read_raw(ROOT / "presets/passive_walk.yaml"), args.episodes)
+    passive = episodes("passive_walk", args.episodes)
     print(
         f"passive_walk: {passive[0]:7.2f} kJ, damped in joints {passive[1]:4.0%}, in wires {passive[2]:4.0%}"
     )
     for damping in (50.0, 100.0, 300.0, 600.0):
-        raw = read_raw(ROOT / "presets/torque_walk.yaml")
-        for joint in ("hip", "knee", "ankle"):
-            raw["actuators"][joint]["damping"] = damping
-        torque = episodes(raw, args.episodes)
+        sets = tuple(f"actuators.{joint}.damping={damping}" for joint in ("hip", "knee", "ankle"))
+        torque = episodes("torque_walk", args.episodes, sets)
         print(
             f"torque_walk, servo damping {damping:5.0f} N·m·s/rad: {torque[0]:7.2f} kJ, damped in joints "
             f"{torque[1]:4.0%}; passive/torque ratio {passive[0] / torque[0]:.3f} (paper 17.0/63.6 = 0.267)"

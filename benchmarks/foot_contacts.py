@@ -23,8 +23,8 @@ import mujoco
 import numpy as np
 import torch
 
-from embody.recipe import validate
-from embody.recipe_source import read_raw
+from embody.recipe import load
+from embody.sim.contacts import body_weight, ground_contacts, normal_forces
 from embody.sim.simulation import Simulation
 from embody.terrains.slope import DAMPING, STIFFNESS
 
@@ -43,15 +43,9 @@ def foot_table(model: mujoco.MjModel, feet: dict[str, tuple[str, ...]]) -> np.nd
 
 
 def ground_push(model: mujoco.MjModel, data: mujoco.MjData, ground: int, owners: np.ndarray) -> np.ndarray:
-    """The ground's normal force on each row of ``owners`` (a geom mask per row), by mj_contactForce [N]."""
-    out, wrench = np.zeros(len(owners)), np.zeros(6)
-    for i in range(data.ncon):
-        g1, g2 = int(data.contact.geom1[i]), int(data.contact.geom2[i])
-        other = g2 if g1 == ground else g1 if g2 == ground else -1
-        if other >= 0 and data.contact.efc_address[i] >= 0:
-            mujoco.mj_contactForce(model, data, i, wrench)
-            out += owners[:, other] * wrench[0]
-    return out
+    """The ground's normal force on each row of ``owners`` (a geom mask per row) [N]."""
+    contacts, others = ground_contacts(data, ground)
+    return owners[:, others].astype(float) @ normal_forces(model, data, contacts)
 
 
 def learned_gait(run_dir: Path) -> None:
@@ -69,7 +63,7 @@ def learned_gait(run_dir: Path) -> None:
     sim = env.sim
     m, comp = sim.model, sim.composed
     ground, feet = m.geom("ground").id, foot_table(m, comp.parts.feet)
-    weight = float(m.body_subtreemass[0]) * -m.opt.gravity[2]
+    weight = body_weight(m)
     pushed: list[np.ndarray] = []
     before = comp.before_substep
 
@@ -96,10 +90,8 @@ def learned_gait(run_dir: Path) -> None:
 
 def drop(preset: str, stiffness: float, damping: float) -> str:
     """Drop the standing robot from DROP with its actuators off, on a ground of the given law."""
-    raw = read_raw(ROOT / "presets" / f"{preset}.yaml")
-    raw["observation"] = {"type": "state"}
-    raw["terrain"] = {**raw["terrain"], "stiffness": stiffness, "damping": damping}
-    sim = Simulation(validate(raw, preset))
+    laws = [f"terrain.stiffness={stiffness}", f"terrain.damping={damping}"]
+    sim = Simulation(load(ROOT / "presets" / f"{preset}.yaml", ["observation.type=state", *laws]))
     m, d, comp = sim.model, sim.data, sim.composed
     ground = m.geom("ground").id
     everything = np.ones((1, m.ngeom), dtype=bool)
@@ -116,7 +108,7 @@ def drop(preset: str, stiffness: float, damping: float) -> str:
         mujoco.mj_step(m, d)
         force[i] = ground_push(m, d, ground, everything)[0]
         vz[i] = d.qvel[m.jnt_dofadr[z.id]]
-    weight = float(m.body_subtreemass[0]) * -m.opt.gravity[2]
+    weight = body_weight(m)
     on = force > SHARE * weight
     first = int(np.flatnonzero(on)[0])
     v_in, v_out = vz[first - 1], vz[first : first + int(0.1 / dt)].max()

@@ -15,8 +15,7 @@ import argparse
 from dataclasses import dataclass
 from pathlib import Path
 
-from embody.recipe import validate
-from embody.recipe_source import read_raw
+from embody.recipe import load
 from embody.sim.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,13 +72,10 @@ def run_gait(sim: Simulation, pair: tuple[int, int], hold: float) -> Gait:
 def state_simulation(name: str, reset_noise: float | None = 0.0) -> Simulation:
     """A preset's simulation with state observations (nothing renders) and no fall termination;
     ``reset_noise`` None keeps the preset's."""
-    raw = read_raw(ROOT / "presets" / f"{name}.yaml")
-    raw["observation"] = {"type": "state"}
-    control = {**raw.get("control", {}), "terminate_on_fall": False}
+    sets = ["observation.type=state", "control.terminate_on_fall=false"]
     if reset_noise is not None:
-        control["reset_noise"] = reset_noise
-    raw["control"] = control
-    return Simulation(validate(raw, name))
+        sets.append(f"control.reset_noise={reset_noise}")
+    return Simulation(load(ROOT / "presets" / f"{name}.yaml", sets))
 
 
 def survey(name: str) -> list[Gait]:

@@ -13,8 +13,8 @@ import mujoco
 import numpy as np
 from conftest import PRESETS
 
-from embody.recipe import validate
-from embody.recipe_source import read_raw
+from embody.recipe import load
+from embody.sim.contacts import body_weight, ground_contacts, normal_forces
 from embody.sim.simulation import Simulation
 
 ALL_PRESETS = [
@@ -45,21 +45,9 @@ class Survey:
     finite: bool = True
 
 
-def normal_forces(model: mujoco.MjModel, data: mujoco.MjData, contacts: np.ndarray) -> np.ndarray:
-    """Normal force of each listed contact, in its contact frame (MuJoCo's own mj_contactForce)."""
-    out, wrench = np.zeros(len(contacts)), np.zeros(6)
-    for j, i in enumerate(contacts):
-        if data.contact.efc_address[i] >= 0:  # a contact in its margin gap has no constraint row
-            mujoco.mj_contactForce(model, data, int(i), wrench)
-            out[j] = wrench[0]
-    return out
-
-
 def state_recipe(name: str):
     """The preset with state observations: the same physics, nothing rendered."""
-    raw = read_raw(PRESETS / f"{name}.yaml")
-    raw["observation"] = {"type": "state"}
-    return validate(raw, name)
+    return load(PRESETS / f"{name}.yaml", ["observation.type=state"])
 
 
 def simulation(name: str) -> Simulation:
@@ -73,9 +61,9 @@ def survey(name: str, episodes: int = 10, steps: int = 500) -> Survey:
     sim = simulation(name)
     m, d, c = sim.model, sim.data, sim.composed
     ground = m.geom("ground").id
-    feet = {m.geom(g).id for side in c.parts.feet.values() for g in side}
+    feet = [m.geom(g).id for side in c.parts.feet.values() for g in side]
     pelvis = m.body("pelvis").id
-    out = Survey(weight=float(m.body_subtreemass[0]) * -m.opt.gravity[2])
+    out = Survey(weight=body_weight(m))
     for seed in range(episodes):
         sim.seed(seed)
         sim.reset()
@@ -85,20 +73,17 @@ def survey(name: str, episodes: int = 10, steps: int = 500) -> Survey:
             for _ in range(sim.substeps):
                 c.before_substep(d)
                 mujoco.mj_step(m, d)
-                n = d.ncon
-                if not n:
+                contacts, other = ground_contacts(d, ground)
+                if not len(contacts):
                     continue
-                g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
-                other = np.where(g1 == ground, g2, g1)
-                on_ground = (g1 == ground) | (g2 == ground)
-                foot = on_ground & np.isin(other, list(feet))
+                foot = np.isin(other, feet)
                 if foot.any():
-                    out.foot_penetration.append(float(-d.contact.dist[:n][foot].min()))
-                forces = normal_forces(m, d, np.flatnonzero(on_ground))
+                    out.foot_penetration.append(float(-d.contact.dist[contacts[foot]].min()))
+                forces = normal_forces(m, d, contacts)
                 out.peak_force = max(out.peak_force, float(forces.sum()))  # all of the ground's push at once
-                out.peak_contact = max(out.peak_contact, float(forces.max(initial=0.0)))
+                out.peak_contact = max(out.peak_contact, float(forces.max()))
                 if d.xpos[pelvis, 2] > 0.5:
-                    out.upright_non_foot += [m.geom(g).name for g in other[on_ground & ~foot]]
+                    out.upright_non_foot += [m.geom(g).name for g in other[~foot]]
             if not np.isfinite(d.qpos).all():
                 out.finite = False
                 return out

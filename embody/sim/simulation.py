@@ -16,6 +16,7 @@ from embody.components import SIDES
 from embody.errors import PhysicsError
 from embody.rewards.base import StepState, weighted_sum
 from embody.sim.compose import CAMERA, RIG, Composed, build
+from embody.sim.contacts import ground_contacts
 
 LUMA = np.array([0.299, 0.587, 0.114], dtype=np.float32)  # ITU-R BT.601
 BADNESS = (
@@ -63,7 +64,7 @@ class Simulation:
         self._root = m.body(parts.root).id
         self._ground = m.geom(self.composed.terrain.ground).id
         self._rig = m.body_mocapid[m.body(RIG).id]
-        self._feet = {s: {m.geom(g).id for g in parts.feet[s]} for s in SIDES}
+        self._feet = {s: np.array([m.geom(g).id for g in parts.feet[s]]) for s in SIDES}
         self._renderer = None
         self._video: dict[tuple[int, int], mujoco.Renderer] = {}
         obs = recipe.observation
@@ -175,13 +176,8 @@ class Simulation:
             )
 
     def _contacts(self) -> np.ndarray:
-        d, found = self.data, np.zeros(2, dtype=bool)
-        for i in range(d.ncon):
-            g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
-            other = g2 if g1 == self._ground else g1 if g2 == self._ground else -1
-            for k, side in enumerate(SIDES):
-                found[k] |= other in self._feet[side]
-        return found
+        _, others = ground_contacts(self.data, self._ground)
+        return np.array([np.isin(others, self._feet[side]).any() for side in SIDES])
 
     def render(self, width: int = 320, height: int = 240) -> np.ndarray:
         """An RGB frame from the tracking camera (for videos and snapshots), at any size."""
