@@ -5,7 +5,9 @@ Reads one run directory of ``benchmarks/learning_known_task.py`` (its final chec
 prints, for sampled and for greedy actions, each episode's length and why it ended (for CartPole-v1: the cart
 left the track, |x| > 2.4, or the pole fell, |θ| > 12°), then the discount head's predicted continuation ĉ on
 the replay's terminal rows against the rest (as in training: 50-row slices from the zero state) and how well it
-ranks them (ROC AUC; 1 is perfect).
+ranks them (ROC AUC; 1 is perfect); how precisely the world model reconstructs each observation dimension and
+predicts it 15 imagined steps ahead; and for CartPole-v1, ĉ and the critic's value by the cart's distance from
+the centre.
 
     python benchmarks/known_task_diagnosis.py runs/known/CartPole-v1/seed0 [--episodes 8]
 """
@@ -16,6 +18,7 @@ import argparse
 import math
 import sys
 from pathlib import Path
+from typing import Any
 
 import torch
 import yaml
@@ -41,6 +44,34 @@ def auc(score: torch.Tensor, label: torch.Tensor) -> float:
     greater = (pos[:, None] > neg[None, :]).float().mean()
     ties = (pos[:, None] == neg[None, :]).float().mean()
     return float(greater + 0.5 * ties)
+
+
+def prediction_errors(
+    wm: Any, obs: torch.Tensor, action: torch.Tensor, context: int = 10, ahead: tuple[int, ...] = (1, 5, 15)
+) -> list[torch.Tensor]:
+    """RMSE per observation dimension, in the observation's units, of the world model's reconstruction after
+    ``context`` filtered steps, then of its predictions each of ``ahead`` steps further on from the real actions
+    alone (prior samples), over (N, T) slices without a reset inside. An unstable system (CartPole's pole) lets
+    even a perfect model's small filtering error grow along such an open-loop prediction."""
+    from embody.agents.dreamerv2.world_model import State
+
+    first = torch.zeros(obs.shape[:2], dtype=torch.bool)
+    first[:, 0] = True
+    target = wm.preprocess(obs)
+    scale = wm.obs_norm.scale if wm.obs_norm is not None else 1.0
+
+    def rmse(feat: torch.Tensor, t: int) -> torch.Tensor:
+        return ((wm.decoder(feat) - target[:, t]) * scale).pow(2).mean(0).sqrt()
+
+    post, _, _ = wm.rssm.observe(wm.encode(obs[:, :context]), action[:, :context], first[:, :context])
+    out = [rmse(post.feat()[:, -1], context - 1)]
+    state = State(post.h[:, -1], post.z[:, -1])
+    for k in range(1, max(ahead) + 1):
+        h, prior = wm.rssm.img_step(state, action[:, context + k - 1])
+        state = State(h, torch.distributions.OneHotCategorical(logits=prior).sample())
+        if k in ahead:
+            out.append(rmse(state.feat(), context + k - 1))
+    return out
 
 
 def main() -> int:
@@ -87,6 +118,7 @@ def main() -> int:
     with torch.no_grad():
         post, _, _ = wm.rssm.observe(wm.encode(obs), action, first)
         cont = torch.sigmoid(wm.discount(post.feat()).squeeze(-1)).reshape(-1)
+        value = agent.behavior.critic(post.feat()).squeeze(-1).reshape(-1)
     terminal = rows["is_terminal"].reshape(-1)
     final = obs.reshape(-1, obs.shape[-1])
     print(f"replay: {len(terminal)} rows, {int(terminal.sum())} terminal")
@@ -100,6 +132,25 @@ def main() -> int:
     print(
         f"  ĉ on the other rows: mean {float(cont[~terminal].mean()):.3f}; ROC AUC {auc(-cont, terminal):.3f}"
     )
+    whole = ~rows["is_first"].reshape(-1, T)[:, 1:].any(1)
+    with torch.no_grad():
+        errors = prediction_errors(wm, obs[whole], action[whole])
+    spread = final.std(0)
+    print("  RMSE per observation dimension, × its std in the replay (filtered; then 1, 5, 15 steps imagined "
+          "from the real actions):")  # fmt: skip
+    for d in range(len(spread)):
+        print(f"    dim {d}: " + ", ".join(f"{float(e[d] / spread[d]):.2f}" for e in errors))
+    if task == "CartPole-v1":  # how sharply the head sees the track's end coming
+        x = final[:, 0].abs()
+        edges = [0.0, 1.5, 2.0, 2.2, 2.3, 2.35, 2.4]
+        cells = []
+        for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+            mask = ~terminal & (x >= lo) & (x < hi)
+            if mask.any():
+                cells.append(
+                    f"[{lo}, {hi}) {float(cont[mask].mean()):.3f} / {float(value[mask].mean()):.0f} ({int(mask.sum())})"
+                )
+        print("  ĉ / critic value on the other rows by |x|: " + ", ".join(cells))
     return 0
 
 

@@ -9,6 +9,7 @@ import torch
 from dreamer_fixtures import agent, config, synthetic_replay
 
 from embody.agents.dreamerv2.behavior import lambda_return
+from embody.agents.dreamerv2.normalize import MIN_VAR, RunningNorm
 from embody.agents.dreamerv2.world_model import categorical_kl, kl_balance_loss
 
 LOSSES = ["model_loss", "rec_loss", "reward_loss", "discount_loss", "kl_loss", "actor_loss", "critic_loss"]
@@ -224,3 +225,36 @@ def test_head_outputs_keep_float32_resolution_under_bf16(fused: bool) -> None:
             out = stacked_mlp(feats, [critic, slow])[0] if fused else critic(feats)
     assert out.dtype == torch.float32
     assert out.unique().numel() > 32, out.unique()[:8]
+
+
+def test_running_norm_matches_the_statistics_of_all_rows_seen() -> None:
+    g = torch.Generator().manual_seed(0)
+    chunks = [torch.randn(n, 3, generator=g) * torch.tensor([0.05, 1.0, 20.0]) + 2.0 for n in (7, 50, 1)]
+    norm = RunningNorm(3)
+    for chunk in chunks:
+        norm.update(chunk.reshape(-1, 1, 3))  # any leading shape
+    rows = torch.cat(chunks).double()
+    assert norm.count.item() == len(rows)
+    assert torch.allclose(norm.mean, rows.mean(0), atol=1e-12)
+    assert torch.allclose(norm.m2 / len(rows), rows.var(0, unbiased=False), rtol=1e-10)
+    out = norm(rows.float())
+    assert torch.allclose(out.mean(0), torch.zeros(3), atol=1e-5)
+    assert torch.allclose(out.std(0, unbiased=False), torch.ones(3), atol=1e-4)
+
+
+def test_state_observations_are_standardised_by_the_training_batches() -> None:
+    ag = agent(False, obs_norm=True)
+    wm = ag.world_model
+    batch = synthetic_replay(False).sample(4)
+    obs = batch["observation"]
+    assert torch.equal(wm.preprocess(obs), obs)  # the identity before any update
+    ag.update(batch)
+    assert wm.obs_norm.count.item() == obs.shape[0] * obs.shape[1]
+    flat = obs.reshape(-1, obs.shape[-1])
+    expected = (flat - flat.mean(0)) / flat.var(0, unbiased=False).clamp(min=MIN_VAR).sqrt()
+    assert torch.allclose(wm.preprocess(flat), expected, atol=1e-5)
+    other = agent(False, seed=9, obs_norm=True)
+    other.load_state_dict(ag.state_dict())  # the statistics are checkpointed with the weights
+    assert torch.equal(other.world_model.obs_norm.scale, wm.obs_norm.scale)
+    assert agent(False).world_model.obs_norm is None  # off by default: DreamerV2's raw vector
+    assert agent(True, obs_norm=True).world_model.obs_norm is None  # pixels keep their fixed [-0.5, 0.5] scaling

@@ -114,6 +114,7 @@ class DreamerV2Agent(Agent):
         return norms
 
     def _update_world_model(self, batch: TensorDict) -> tuple[State, dict[str, Tensor]]:
+        self.world_model.observe_statistics(batch[self.obs_key])
         wm_loss, post, metrics = self.world_model.loss(batch)
         (metrics["model_grad_norm"],) = self._clip_step(wm_loss, [(self.world_model, self.model_opt)])
         return post, metrics

@@ -76,6 +76,11 @@ class DreamerV2Config(StrictModel):
     reward_scale: float = Field(1.0, ge=0)
     discount_scale: float = Field(5.0, ge=0)  # DreamerV2 Atari loss scale of the discount head
     image_scale: float = Field(1.0, ge=0)
+    # Standardise a state-vector observation by running statistics (encoder input and decoder target):
+    # DreamerV2's unit-variance decoder loss all but ignores small-scale dimensions. Off is DreamerV2; on
+    # CartPole it cut the pole angle's reconstruction error 3x but not the return's plateau (README). No effect
+    # on pixels.
+    obs_norm: bool = False
 
     # Behaviour.
     discount: float = Field(0.99, gt=0, le=1)

@@ -16,6 +16,7 @@ from torch import Tensor, nn
 
 from embody.agents.dreamerv2.config import DreamerV2Config
 from embody.agents.dreamerv2.heads import Float32Linear, glorot_init, stacked_mlp
+from embody.agents.dreamerv2.normalize import RunningNorm
 
 
 def mlp(inp: int, out: int, units: int, layers: int) -> nn.Sequential:
@@ -229,6 +230,7 @@ class WorldModel(nn.Module):
         super().__init__()
         self.cfg, self.obs_key = cfg, obs_key
         units, layers, feat = int(cfg.mlp_units), int(cfg.mlp_layers), cfg.feat_size
+        self.obs_norm: RunningNorm | None = None
         if obs_key == "pixels":
             if tuple(obs_shape[-2:]) != (64, 64):
                 raise ValueError(f"the conv encoder expects 64×64 pixels, got {tuple(obs_shape)}")
@@ -239,6 +241,7 @@ class WorldModel(nn.Module):
             self.encoder = mlp(obs_shape[-1], units, units, layers - 1)
             self.decoder = mlp(feat, obs_shape[-1], units, layers)
             embed = units
+            self.obs_norm = RunningNorm(obs_shape[-1]) if cfg.obs_norm else None
         self.rssm = RSSM(cfg, embed, actions)
         self.reward = mlp(feat, 1, units, layers)
         self.discount = mlp(feat, 1, units, layers)
@@ -257,8 +260,15 @@ class WorldModel(nn.Module):
         return recon, reward.squeeze(-1), disc.squeeze(-1)
 
     def preprocess(self, obs: Tensor) -> Tensor:
-        """uint8 pixels → float in [−0.5, 0.5]; vectors pass through as float."""
-        return obs.float() / 255.0 - 0.5 if obs.dtype == torch.uint8 else obs.float()
+        """uint8 pixels → float in [−0.5, 0.5]; vectors standardised (``obs_norm``) or as float."""
+        if obs.dtype == torch.uint8:
+            return obs.float() / 255.0 - 0.5
+        return self.obs_norm(obs) if self.obs_norm is not None else obs.float()
+
+    def observe_statistics(self, obs: Tensor) -> None:
+        """Fold a training batch's observations into the running statistics (vectors with ``obs_norm``)."""
+        if self.obs_key != "pixels" and self.obs_norm is not None:
+            self.obs_norm.update(obs)
 
     def encode(self, obs: Tensor) -> Tensor:
         """Encode (..., *obs_shape) in one batched call → (..., embed)."""
