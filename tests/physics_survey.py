@@ -45,20 +45,21 @@ class Survey:
     finite: bool = True
 
 
-def state_recipe(name: str):
-    """The preset with state observations: the same physics, nothing rendered."""
-    return load(PRESETS / f"{name}.yaml", ["observation.type=state"])
+def state_recipe(name: str, sets: tuple[str, ...] = ()):
+    """The preset with state observations (the same physics, nothing rendered) and `a.b=value` overrides."""
+    return load(PRESETS / f"{name}.yaml", ["observation.type=state", *sets])
 
 
-def simulation(name: str) -> Simulation:
+def simulation(name: str, sets: tuple[str, ...] = ()) -> Simulation:
     """The preset's simulation with state observations."""
-    return Simulation(state_recipe(name))
+    return Simulation(state_recipe(name, sets))
 
 
 @cache
-def survey(name: str, episodes: int = 10, steps: int = 500) -> Survey:
-    """Seeds 0..episodes-1, each `steps` random actions; cached, so several tests share one run."""
-    sim = simulation(name)
+def survey(name: str, episodes: int = 10, steps: int = 500, sets: tuple[str, ...] = ()) -> Survey:
+    """Seeds 0..episodes-1, each `steps` random actions, on the preset with `sets` overrides; cached, so several
+    tests share one run."""
+    sim = simulation(name, sets)
     m, d, c = sim.model, sim.data, sim.composed
     ground = m.geom("ground").id
     feet = [m.geom(g).id for side in c.parts.feet.values() for g in side]
@@ -91,13 +92,18 @@ def survey(name: str, episodes: int = 10, steps: int = 500) -> Survey:
     return out
 
 
-if __name__ == "__main__":  # the table of docs/physics.md: python tests/physics_survey.py
+if (
+    __name__ == "__main__"
+):  # the table of docs/physics.md: python tests/physics_survey.py [PRESET [a.b=value ...]]
+    import sys
+
+    names, overrides = (sys.argv[1:2], tuple(sys.argv[2:])) if len(sys.argv) > 1 else (ALL_PRESETS, ())
     print(
         "| preset | foot penetration max / p99 (mm) | peak ground force, summed / one contact (× body weight) |"
     )
     print("|---|---|---|")
-    for preset_name in ALL_PRESETS:
-        s = survey(preset_name)
+    for preset_name in names:
+        s = survey(preset_name, sets=overrides)
         pen = np.asarray(s.foot_penetration) * 1000
         flag = "" if s.finite and s.warnings == 0 else f" ({s.warnings} warnings, finite {s.finite})"
         print(
