@@ -12,22 +12,28 @@ from embody.agents.dreamerv2.world_model import mlp
 
 def _losses(pixels: bool, steps: int = 2, **over: object) -> list[dict[str, float]]:
     ag = agent(pixels, seed=0, **over)
-    batch = synthetic_replay(pixels, seed=1).sample(4)
+    replay = synthetic_replay(pixels, seed=1)
+    torch.manual_seed(1)
+    batches = [replay.sample(4) for _ in range(steps)]  # different rows: obs_norm's statistics move
     out = []
-    for _ in range(steps):
+    for batch in batches:
         torch.manual_seed(5)  # the same noise for both variants
         out.append({k: float(v) for k, v in ag.update(batch).items()})
     return out
 
 
-# mix 1: the actor's gradient backpropagated through the imagined dynamics
-CASES = [(False, "graph", 0.0), (True, "graph", 0.0), (False, "step", 0.0), (False, "step", 1.0)]
+# mix 1: the actor's gradient backpropagated through the imagined dynamics; obs_norm: compiled code must read
+# the running statistics as they are now, not as they were when it was compiled
+CASES = [(False, "graph", 0.0, False), (True, "graph", 0.0, False), (False, "step", 0.0, False),
+         (False, "step", 1.0, False), (False, "step", 0.0, True)]  # fmt: skip
 
 
-@pytest.mark.parametrize(("pixels", "scope", "mix"), CASES)
-def test_compiled_and_eager_updates_give_the_same_losses(pixels: bool, scope: str, mix: float) -> None:
-    eager = _losses(pixels, compile=False, actor_grad_mix=mix)
-    compiled = _losses(pixels, compile=True, compile_scope=scope, actor_grad_mix=mix)
+@pytest.mark.parametrize(("pixels", "scope", "mix", "norm"), CASES)
+def test_compiled_and_eager_updates_give_the_same_losses(
+    pixels: bool, scope: str, mix: float, norm: bool
+) -> None:
+    eager = _losses(pixels, compile=False, actor_grad_mix=mix, obs_norm=norm)
+    compiled = _losses(pixels, compile=True, compile_scope=scope, actor_grad_mix=mix, obs_norm=norm)
     for e, c in zip(eager, compiled, strict=True):  # the second update runs on weights the first one changed
         for key in (
             "model_loss",

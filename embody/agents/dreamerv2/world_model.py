@@ -267,7 +267,7 @@ class WorldModel(nn.Module):
 
     def observe_statistics(self, obs: Tensor) -> None:
         """Fold a training batch's observations into the running statistics (vectors with ``obs_norm``)."""
-        if self.obs_key != "pixels" and self.obs_norm is not None:
+        if self.obs_norm is not None:
             self.obs_norm.update(obs)
 
     def encode(self, obs: Tensor) -> Tensor:
