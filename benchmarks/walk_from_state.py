@@ -106,7 +106,11 @@ def _evaluate(args: argparse.Namespace, runs: dict[str, RunDir]) -> None:
 
 
 def _run_minutes(run: RunDir) -> float:
-    """From the run's start (meta.json) to its DONE file, so a resumed run counts its whole life."""
+    """The run's training time summed over its segments (``DONE``'s ``train_seconds``), so a resumed run counts
+    its training and not the gap between the segments; a run from before that counter: its start to its DONE."""
+    seconds = json.loads(run.done.read_text()).get("train_seconds")
+    if seconds is not None:
+        return float(seconds) / 60
     started = datetime.strptime(json.loads(run.meta.read_text())["started"], "%Y-%m-%dT%H:%M:%S%z")
     return (run.done.stat().st_mtime - started.timestamp()) / 60
 

@@ -51,7 +51,11 @@ class RunDir:
     checkpoints = _file("checkpoints", "Checkpoint directories and the `latest` pointer.")
     episodes = _file("episodes", "Per-episode training trajectories.")
     learning_curve = _file("learning_curve.png", "Return against env steps.")
-    done = _file("DONE", "Written when the run finished, with its final counters.")
+    done = _file(
+        "DONE",
+        "Written when the run finished, with its final counters (train_seconds: the training time "
+        "summed over the run's segments; seconds: the last segment's).",
+    )
     lock = _file("LOCK", "Held by the `embody run` process that trains this run: host and PID.")
     log = _file("run.log", "Standard output and error of a run launched by a sweep.")
     eval = _file("eval", "`embody eval` output.")

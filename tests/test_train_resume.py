@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import shutil
 import signal
 import subprocess
@@ -76,6 +77,8 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
                              capture_output=True, timeout=600)  # fmt: skip
     assert resumed.returncode == 0, resumed.stderr.decode()[-3000:]
     assert (run_dir / "DONE").exists()
+    done = json.loads((run_dir / "DONE").read_text())  # the training time adds up over both segments
+    assert 0 < at_ckpt["train_seconds"] < done["train_seconds"] <= at_ckpt["train_seconds"] + done["seconds"]
 
     rows = _rows(run_dir)
     assert [int(r["episode"]) for r in rows] == list(range(len(rows)))  # none duplicated, none missing

@@ -143,7 +143,9 @@ class _Run:
         capacity = replay_capacity(cfg, saved_replay_capacity(run.checkpoints) if resuming else None)
         self.replay = Replay(capacity, self.obs_key, int(env.action_spec.shape[-1]), length,
                              memmap_dir=run.path / "replay_memmap" if cfg.memmap else None)  # fmt: skip
-        self.counters: dict[str, Any] = {"env_step": 0, "episode": 0, "updates": 0, "learn_start": None}
+        # train_seconds: the training time summed over the run's segments (a resumed run's gap is not counted)
+        self.counters: dict[str, Any] = {"env_step": 0, "episode": 0, "updates": 0, "learn_start": None,
+                                         "train_seconds": 0.0}  # fmt: skip
         if resuming:
             self.counters.update(load_checkpoint(run.checkpoints, agent, self.replay))
             read_rows(run.metrics, keep=lambda r: int(r["episode"]) < self.counters["episode"])
@@ -158,6 +160,7 @@ class _Run:
         self.pbar = tqdm(total=cfg.steps, initial=step, unit="step", disable=not progress,
                          dynamic_ncols=True, desc=run.path.name)  # fmt: skip
         self.start_time, self.start_step = time.time(), step
+        self.start_seconds = float(self.counters.get("train_seconds", 0.0))  # absent from older checkpoints
 
     @property
     def learning(self) -> bool:
@@ -218,6 +221,7 @@ class _Run:
         self.logs.evaluation(eps, self.counters["env_step"], self.counters["episode"])
 
     def _checkpoint(self) -> None:
+        self.counters["train_seconds"] = self.start_seconds + time.time() - self.start_time
         save_checkpoint(
             self.run.checkpoints, self.agent, self.replay, self.counters, keep=self.cfg.keep_checkpoints
         )
@@ -231,7 +235,7 @@ class _Run:
         self.pbar.close()
         self.logs.close()
         plot_learning_curve(self.run.path)
-        elapsed = time.time() - self.start_time
+        elapsed = time.time() - self.start_time  # this segment's
         steps = self.counters["env_step"] - self.start_step
         summary = {**self.counters, "seconds": elapsed, "steps_per_second": steps / max(elapsed, 1e-9)}
         if complete:
