@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -23,7 +24,7 @@ from embody.rundir import open_run
 from embody.sim.compose import build
 
 
-def speed_limits(recipe: object) -> dict[str, tuple[float, float]]:
+def speed_limits(recipe: Any) -> dict[str, tuple[float, float]]:
     """Per servo-driven joint, its viscous speed limits (positive, negative direction) τ / c [rad/s]."""
     limits = {}
     for actuator in recipe.actuators.values():
