@@ -77,9 +77,9 @@ class DreamerV2Config(StrictModel):
     discount_scale: float = Field(5.0, ge=0)  # DreamerV2 Atari loss scale of the discount head
     image_scale: float = Field(1.0, ge=0)
     # Standardise a state-vector observation by running statistics (encoder input and decoder target):
-    # DreamerV2's unit-variance decoder loss all but ignores small-scale dimensions. Off is DreamerV2; on
-    # CartPole it cut the pole angle's reconstruction error 3x but not the return's plateau (README). No effect
-    # on pixels.
+    # DreamerV2's unit-variance decoder loss all but ignores small-scale dimensions. Off is DreamerV2. On
+    # CartPole it cut the pole angle's reconstruction error 3x; with kl_free=0 it gave the best 20k check, still
+    # under the floor (README). No effect on pixels.
     obs_norm: bool = False
 
     # Behaviour.
