@@ -132,7 +132,7 @@ def main() -> int:
     print(
         f"  ĉ on the other rows: mean {float(cont[~terminal].mean()):.3f}; ROC AUC {auc(-cont, terminal):.3f}"
     )
-    whole = ~rows["is_first"].reshape(-1, T)[:, 1:].any(1)
+    whole = ~first[:, 1:].any(1)  # slices without a reset inside
     with torch.no_grad():
         errors = prediction_errors(wm, obs[whole], action[whole])
     spread = final.std(0)

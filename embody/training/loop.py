@@ -160,7 +160,7 @@ class _Run:
         self.pbar = tqdm(total=cfg.steps, initial=step, unit="step", disable=not progress,
                          dynamic_ncols=True, desc=run.path.name)  # fmt: skip
         self.start_time, self.start_step = time.time(), step
-        self.start_seconds = float(self.counters.get("train_seconds", 0.0))  # absent from older checkpoints
+        self.start_seconds = float(self.counters["train_seconds"])  # 0 when resuming an older checkpoint
 
     @property
     def learning(self) -> bool:
