@@ -1,9 +1,10 @@
 # The paper's torque model walking at v_d = 1.5 m/s: high-reduction servos (Dynamixel PM54-060, 251:1) on the
 # hip, knee and ankle, armature 22.83 kg·m² each. Action levels: Table 4 (4 x 3 x 2 = 24 actions).
 #
-# Joint damping: the paper adds "high viscosity" without a value; we use 300 N·m·s/rad on every servo joint,
-# which gives the 22.83 kg·m² rotor a time constant of 22.83 / 300 = 0.076 s (docs/physics.md says how this
-# choice moves the energy ratio).
+# Joint damping: the paper adds "high viscosity" without a value; we use 100 N·m·s/rad on every servo joint,
+# which gives the 22.83 kg·m² rotor a time constant of 22.83 / 100 = 0.23 s. At 300 the damper alone caps the
+# knee's flexion and the ankle at 0.84 rad/s and the learned gait is a one-legged hop; docs/physics.md has the
+# measurements and says how this choice moves the energy ratio.
 #
 # Signs: the servos replace the VAS and GAS muscles, so a positive knee torque extends the knee and a positive
 # ankle torque plantarflexes the ankle, as the muscles' pulls do; a positive hip torque flexes the hip.
@@ -19,10 +20,10 @@ terrain:
   type: slope
   angle: 0
 actuators:
-  hip: {type: servo, mount: hip, positive: flexion, armature: 22.83, damping: 300, levels: [753, 502, -502, -753]}
-  knee: {type: servo, mount: knee, positive: extension, armature: 22.83, damping: 300, levels: [502, 0, -251]}
+  hip: {type: servo, mount: hip, positive: flexion, armature: 22.83, damping: 100, levels: [753, 502, -502, -753]}
+  knee: {type: servo, mount: knee, positive: extension, armature: 22.83, damping: 100, levels: [502, 0, -251]}
   ankle:
-    {type: servo, mount: ankle, positive: plantarflexion, armature: 22.83, damping: 300, levels: [251, 0]}
+    {type: servo, mount: ankle, positive: plantarflexion, armature: 22.83, damping: 100, levels: [251, 0]}
 passive:
   ankle_spring: {type: joint_spring, mount: ankle, stiffness: 100, damping: 0.1}
   foot_spring: {type: joint_spring, mount: foot, stiffness: 10, damping: 0.2}

@@ -1,9 +1,9 @@
 # Ablation the paper could not run: its springs and pneumatic muscles, without back-drivability at the hip.
 # The passive model with its quasi-direct-drive hip replaced by the torque model's high-reduction servo
-# (armature 22.83 kg·m², damping 300 N·m·s/rad). The hip keeps the passive model's torque levels, so only the
+# (armature 22.83 kg·m², damping 100 N·m·s/rad). The hip keeps the passive model's torque levels, so only the
 # back-drivability changes.
 extends: ../passive_walk.yaml
 name: springs_servo_hip_walk
 description: Passive model with a non-back-drivable servo hip, v_d = 1.5 m/s
 actuators:
-  hip: {type: servo, mount: hip, positive: flexion, armature: 22.83, damping: 300, levels: [24, 18, -18, -24]}
+  hip: {type: servo, mount: hip, positive: flexion, armature: 22.83, damping: 100, levels: [24, 18, -18, -24]}
