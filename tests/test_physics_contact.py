@@ -63,7 +63,7 @@ def test_only_the_feet_touch_the_ground_while_upright(name: str) -> None:
 # Measured on the committed contact law (1e6 N/m, 800 N·s/m, implicit, 0.5 ms substeps), 10 seeds x 500 random
 # actions; see docs/physics.md. The peaks are impacts and presses in one substep: knees landing on both caps at
 # once, a foot's ankle capsule and toe striking together, free toes whipping at 7-11 m/s, servos pressing a toe.
-FORCE_MISS = "leg impacts and servo presses: summed ground force 48-140 x body weight in one substep, see docs"
+FORCE_MISS = "leg impacts and servo presses: summed ground force 90-159 x body weight in one substep, see docs"
 
 
 @pytest.mark.parametrize("name", ALL_PRESETS)
