@@ -9,20 +9,16 @@ the energy dissipated in joint and wire dampers. The torque model is run with se
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
+from contact_survey import simulation
 
 from embody.analysis.energy import damping_share
-from embody.recipe import load
-from embody.sim.simulation import Simulation
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def episodes(preset: str, n: int, sets: tuple[str, ...] = ()) -> tuple[float, float, float]:
     """Mean actuator energy [kJ] and the shares damped in joints and in wires over n random episodes."""
-    sim = Simulation(load(ROOT / "presets" / f"{preset}.yaml", ["observation.type=state", *sets]))
+    sim = simulation(preset, sets)
     energy, joint, wire = [], [], []
     for seed in range(n):
         sim.seed(seed)

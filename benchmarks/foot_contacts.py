@@ -22,13 +22,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import torch
+from contact_survey import simulation
 
-from embody.recipe import load
 from embody.sim.contacts import body_weight, ground_contacts, normal_forces
-from embody.sim.simulation import Simulation
 from embody.terrains.slope import DAMPING, STIFFNESS
 
-ROOT = Path(__file__).resolve().parents[1]
 SHARE = 0.05  # of body weight: a contact that carries load, not a geom grazing the surface
 DROP = 0.03  # [m]
 
@@ -91,7 +89,7 @@ def learned_gait(run_dir: Path) -> None:
 def drop(preset: str, stiffness: float, damping: float) -> str:
     """Drop the standing robot from DROP with its actuators off, on a ground of the given law."""
     laws = [f"terrain.stiffness={stiffness}", f"terrain.damping={damping}"]
-    sim = Simulation(load(ROOT / "presets" / f"{preset}.yaml", ["observation.type=state", *laws]))
+    sim = simulation(preset, laws)
     m, d, comp = sim.model, sim.data, sim.composed
     ground = m.geom("ground").id
     everything = np.ones((1, m.ngeom), dtype=bool)

@@ -13,19 +13,12 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
-from pathlib import Path
 
-from embody.recipe import load
+from contact_survey import ALL_PRESETS, simulation
+
 from embody.sim.simulation import Simulation
 
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ["passive_walk", "passive_run", "torque_walk", "torque_run"]
-PRESETS = [
-    *PAPER,
-    "ablations/backdrivable_no_springs",
-    "ablations/passive_no_joint_springs",
-    "ablations/springs_servo_hip",
-]
+PAPER = ALL_PRESETS[:4]  # the paper's own bodies, which must walk
 HOLDS = [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]  # seconds each action of the pair is held
 DURATION = 10.0
 Z0 = 0.7
@@ -72,10 +65,10 @@ def run_gait(sim: Simulation, pair: tuple[int, int], hold: float) -> Gait:
 def state_simulation(name: str, reset_noise: float | None = 0.0) -> Simulation:
     """A preset's simulation with state observations (nothing renders) and no fall termination;
     ``reset_noise`` None keeps the preset's."""
-    sets = ["observation.type=state", "control.terminate_on_fall=false"]
+    sets = ["control.terminate_on_fall=false"]
     if reset_noise is not None:
         sets.append(f"control.reset_noise={reset_noise}")
-    return Simulation(load(ROOT / "presets" / f"{name}.yaml", sets))
+    return simulation(name, sets)
 
 
 def survey(name: str) -> list[Gait]:
@@ -89,7 +82,7 @@ def survey(name: str) -> list[Gait]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("presets", nargs="*", default=PRESETS)
+    parser.add_argument("presets", nargs="*", default=ALL_PRESETS)
     parser.add_argument("--top", type=int, default=3)
     args = parser.parse_args()
     failed = []

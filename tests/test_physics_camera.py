@@ -7,7 +7,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from physics_survey import PRESETS
+from conftest import PRESETS
 
 from embody.recipe import validate
 from embody.recipe_source import read_raw

@@ -7,7 +7,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from physics_survey import ALL_PRESETS, simulation, state_recipe, survey
+from contact_survey import ALL_PRESETS, simulation, state_recipe, survey
 
 STIFFNESS = 1e6  # the slope's default ground stiffness [N/m] (docs/physics.md)
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from physics_survey import simulation
+from contact_survey import simulation
 
 from embody.analysis.energy import damping_share
 

@@ -6,13 +6,8 @@ ground or the actuators that leaves a body unable to walk (as the old 100-degree
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
+import open_loop_gait as olg
 import pytest
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import open_loop_gait as olg  # noqa: E402
 
 
 @pytest.mark.parametrize("name", ["passive_walk", "torque_walk"])

@@ -1,23 +1,26 @@
-"""Random-action episodes measured at every physics substep: the ground contacts the physics tests check.
+"""Random-action episodes measured at every physics substep: the ground contacts that the physics tests check.
 
 Each episode resets like training does (the standing keyframe plus the recipe's reset noise), then holds one
 random action per control step. Nothing renders: the survey builds the simulation with state observations.
+The table of docs/physics.md: python benchmarks/contact_survey.py [PRESET [a.b=value ...]]
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cache
+from pathlib import Path
 
 import mujoco
 import numpy as np
-from conftest import PRESETS
+from pydantic import BaseModel
 
 from embody.recipe import load
 from embody.sim.contacts import body_weight, ground_contacts, normal_forces
 from embody.sim.simulation import Simulation
 
-ALL_PRESETS = [
+PRESETS = Path(__file__).resolve().parents[1] / "presets"
+ALL_PRESETS = [  # the paper's four, then the ablations
     "passive_walk",
     "passive_run",
     "torque_walk",
@@ -45,12 +48,12 @@ class Survey:
     finite: bool = True
 
 
-def state_recipe(name: str, sets: tuple[str, ...] = ()):
+def state_recipe(name: str, sets: tuple[str, ...] | list[str] = ()) -> BaseModel:
     """The preset with state observations (the same physics, nothing rendered) and `a.b=value` overrides."""
     return load(PRESETS / f"{name}.yaml", ["observation.type=state", *sets])
 
 
-def simulation(name: str, sets: tuple[str, ...] = ()) -> Simulation:
+def simulation(name: str, sets: tuple[str, ...] | list[str] = ()) -> Simulation:
     """The preset's simulation with state observations."""
     return Simulation(state_recipe(name, sets))
 
@@ -92,15 +95,10 @@ def survey(name: str, episodes: int = 10, steps: int = 500, sets: tuple[str, ...
     return out
 
 
-if (
-    __name__ == "__main__"
-):  # the table of docs/physics.md: python tests/physics_survey.py [PRESET [a.b=value ...]]
-    import sys
-
-    names, overrides = (sys.argv[1:2], tuple(sys.argv[2:])) if len(sys.argv) > 1 else (ALL_PRESETS, ())
-    print(
-        "| preset | foot penetration max / p99 (mm) | peak ground force, summed / one contact (× body weight) |"
-    )
+def main(argv: list[str]) -> None:
+    """Print the table for every preset, or for one preset with overrides."""
+    names, overrides = (argv[:1], tuple(argv[1:])) if argv else (ALL_PRESETS, ())
+    print("| preset | foot penetration max / p99 (mm) | peak ground force, summed / one contact (× body weight) |")
     print("|---|---|---|")
     for preset_name in names:
         s = survey(preset_name, sets=overrides)
@@ -110,3 +108,9 @@ if (
             f"| {preset_name} | {pen.max():.1f} / {np.percentile(pen, 99):.2f} | "
             f"{s.peak_force / s.weight:.0f} / {s.peak_contact / s.weight:.0f}{flag} |"
         )
+
+
+if __name__ == "__main__":
+    import sys
+
+    main(sys.argv[1:])
