@@ -20,11 +20,9 @@ from embody.sim.contacts import body_weight, ground_contacts, normal_forces
 from embody.sim.simulation import Simulation
 
 PRESETS = Path(__file__).resolve().parents[1] / "presets"
-ALL_PRESETS = [  # the paper's four, then the ablations
-    "passive_walk",
-    "passive_run",
-    "torque_walk",
-    "torque_run",
+PAPER_PRESETS = ["passive_walk", "passive_run", "torque_walk", "torque_run"]
+ALL_PRESETS = [
+    *PAPER_PRESETS,
     "ablations/backdrivable_no_springs",
     "ablations/passive_no_joint_springs",
     "ablations/springs_servo_hip",

@@ -14,11 +14,10 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 
-from contact_survey import ALL_PRESETS, simulation
+from contact_survey import ALL_PRESETS, PAPER_PRESETS, simulation
 
 from embody.sim.simulation import Simulation
 
-PAPER = ALL_PRESETS[:4]  # the paper's own bodies, which must walk
 HOLDS = [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]  # seconds each action of the pair is held
 DURATION = 10.0
 Z0 = 0.7
@@ -98,7 +97,7 @@ def main() -> int:
                 f"upright {g.upright:4.0%}, energy {g.energy_kj:6.2f} kJ"
             )
         # The bar is for the paper's bodies; an ablation that cannot walk open-loop is a finding, not a failure.
-        if name in PAPER and (not upright or upright[0].distance < 2.0):
+        if name in PAPER_PRESETS and (not upright or upright[0].distance < 2.0):
             failed.append(name)
     if failed:
         print("paper presets with no upright gait moving 2 m forward in 10 s:", ", ".join(failed))
