@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import mujoco
 import numpy as np
@@ -25,7 +27,7 @@ from embody.registry import Component, registry
 from embody.sim.contacts import ground_contacts, normal_forces
 from embody.terrains.slope import Slope, SlopeConfig
 
-PRELOAD_FROM = 10.0  # [m]: the preload spring's rest length above the plate; its force varies 0.1 % over 10 mm
+PRELOAD_FROM = 10.0  # [m]: the preload spring's rest length above the plate (0.1 % less force 10 mm down)
 STANDING_WEIGHT = 62.6  # [N]: the bodies' weight (6.3-6.4 kg), for the preload before the model exists
 
 
@@ -65,6 +67,18 @@ class PlateSlope(Slope):
             model.body_invweight0[:] = saved
 
 
+@contextmanager
+def plate_ground(cap: float, mass: float, damping: float) -> Iterator[None]:
+    """Within the block, recipes in this process build the plate instead of the slope's fixed ground."""
+    slope = registry().get("terrain", "slope")
+    PlateSlope.cap, PlateSlope.mass, PlateSlope.damping = cap, mass, damping
+    registry().add(Component("terrain", "slope", SlopeConfig, PlateSlope, slope.dist, slope.version))
+    try:
+        yield
+    finally:
+        registry().add(slope)
+
+
 def survey(name: str, episodes: int) -> str:
     """One preset's row: foot depth below the rest surface max / p99 [mm], plate sink max [mm], summed peak."""
     sim = simulation(name)
@@ -92,7 +106,7 @@ def survey(name: str, episodes: int) -> str:
 
 
 def main() -> None:
-    """Replace the slope terrain in this process, then print the table."""
+    """Print the table, with the plate in place of the slope's ground."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("presets", nargs="*", default=ALL_PRESETS)
     p.add_argument("--cap", type=float, default=PlateSlope.cap, help="preload [× body weight]")
@@ -100,16 +114,14 @@ def main() -> None:
     p.add_argument("--damping", type=float, default=PlateSlope.damping, help="plate damping [N·s/m]")
     p.add_argument("--episodes", type=int, default=3)
     a = p.parse_args()
-    PlateSlope.cap, PlateSlope.mass, PlateSlope.damping = a.cap, a.mass, a.damping
-    slope = registry().get("terrain", "slope")
-    registry().add(Component("terrain", "slope", SlopeConfig, PlateSlope, slope.dist, slope.version))
     print(f"Plate preloaded with {a.cap:g} × body weight, {a.mass:g} kg, {a.damping:g} N·s/m; "
           f"{a.episodes} seeds × 500 random actions")  # fmt: skip
     print("| preset | foot depth below the rest surface, max / p99 (mm) | plate sink max (mm) | "
           "peak ground force, summed (× body weight) | warnings |")  # fmt: skip
     print("|---|---|---|---|---|")
-    for name in a.presets:
-        print(survey(name, a.episodes), flush=True)
+    with plate_ground(a.cap, a.mass, a.damping):
+        for name in a.presets:
+            print(survey(name, a.episodes), flush=True)
 
 
 if __name__ == "__main__":

@@ -124,3 +124,27 @@ def test_the_touchdown_bound_reads_mujoco_s_inertia() -> None:
     body = simulation("torque_walk").model.body_subtreemass[0]
     assert len(rows) > 10 and (rows[:, 1] > 0).all()
     assert rows[:, 0].min() > 0 and rows[:, 0].max() <= body * 1.001
+
+
+def test_the_capped_ground_screening_holds_below_its_preload_and_yields_above() -> None:
+    """benchmarks/capped_ground.py's plate: a push under the preload leaves it at its stop, one over it sinks it;
+    outside the block the recipe builds the fixed ground again."""
+    from capped_ground import STANDING_WEIGHT, plate_ground
+
+    with plate_ground(cap=18.0, mass=0.05, damping=20.0):
+        sim = simulation("torque_walk")
+    m, d = sim.model, sim.data
+    plate, sink = m.body("ground_plate").id, m.jnt_qposadr[m.joint("ground_sink").id]
+    normal = np.array([0.0, 0.0, 1.0])
+    for share, sinks in ((0.9, False), (1.1, True)):
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = 0.0  # only the plate's state matters; the robot is lifted clear
+        d.qpos[m.jnt_qposadr[m.joint(sim.composed.parts.root_z).id]] = 5.0
+        m.opt.gravity[:] = 0.0
+        d.xfrc_applied[plate, :3] = -share * 18.0 * STANDING_WEIGHT * normal
+        for _ in range(200):
+            mujoco.mj_step(m, d)
+        depth = -float(d.qpos[sink])
+        assert (depth > 5e-3) if sinks else (depth < 1e-4), f"{share} x preload: sink {depth * 1000:.3f} mm"
+    fixed = simulation("torque_walk").model
+    assert "ground_plate" not in [fixed.body(i).name for i in range(fixed.nbody)]
