@@ -7,7 +7,8 @@ left the track, |x| > 2.4, or the pole fell, |θ| > 12°), then the discount hea
 the replay's terminal rows against the rest (as in training: 50-row slices from the zero state) and how well it
 ranks them (ROC AUC; 1 is perfect); how precisely the world model reconstructs each observation dimension and
 predicts it 15 imagined steps ahead; and for CartPole-v1, ĉ and the critic's value by the cart's distance from
-the centre.
+the centre, the critic's value moving outward against inward, and the policy fitted as linear state feedback
+(its gains' signs against those of a controller that keeps the cart centred).
 
     python benchmarks/known_task_diagnosis.py runs/known/CartPole-v1/seed0 [--episodes 8]
 """
@@ -27,6 +28,17 @@ import yaml
 def cart_off_track(obs: torch.Tensor) -> torch.Tensor:
     """CartPole-v1's rule: the episode ends when the cart is more than 2.4 from the centre (obs[..., 0])."""
     return obs[..., 0].abs() > 2.4
+
+
+CARTPOLE_DIMS = ("x", "ẋ", "θ", "θ̇")
+
+
+def feedback_gains(state: torch.Tensor, logit: torch.Tensor) -> torch.Tensor:
+    """Least-squares fit logit ≈ state·g + g0 → (g..., g0). On CartPole-v1 a balancing controller that also
+    keeps the cart centred (LQR) pushes right for positive x, ẋ, θ and θ̇ alike: pushing away from the centre
+    first tilts the pole towards it. A negative x gain centres the cart at first and lets it drift off later."""
+    a = torch.cat([state.double(), torch.ones(len(state), 1, dtype=torch.float64)], 1)
+    return torch.linalg.lstsq(a, logit.double().unsqueeze(1)).solution.squeeze(1)
 
 
 def why(task: str, length: int, final: torch.Tensor, limit: int) -> str:
@@ -151,6 +163,23 @@ def main() -> int:
                     f"[{lo}, {hi}) {float(cont[mask].mean()):.3f} / {float(value[mask].mean()):.0f} ({int(mask.sum())})"
                 )
         print("  ĉ / critic value on the other rows by |x|: " + ", ".join(cells))
+        with torch.no_grad():
+            logits = agent.behavior.actor(post.feat()).float().reshape(-1, agent.num_actions)
+        recent = ~terminal & ~first.reshape(-1) & (torch.arange(len(terminal)) >= len(terminal) // 2)
+        gains = feedback_gains(final[recent], logits[recent, 1] - logits[recent, 0])
+        spread = final[recent].std(0)
+        print("  the policy as state feedback, on the replay's later half: logit(push right) − logit(push left) ≈ "
+              + ", ".join(f"{g:+.2f}·{n}" for g, n in zip(gains[:-1].tolist(), CARTPOLE_DIMS, strict=True))
+              + f", bias {gains[-1]:+.2f}; each gain × its std: "
+              + ", ".join(f"{float(g * sd):+.2f}" for g, sd in zip(gains, spread, strict=False)))  # fmt: skip
+        outward = final[:, 0] * final[:, 1] > 0
+        cells = []
+        for lo, hi in zip(edges[:-2:2], edges[2::2], strict=True):
+            mask = ~terminal & (x >= lo) & (x < hi)
+            if (mask & outward).any() and (mask & ~outward).any():
+                cells.append(f"[{lo}, {hi}) {float(value[mask & outward].mean()):.1f} / "
+                             f"{float(value[mask & ~outward].mean()):.1f}")  # fmt: skip
+        print("  critic value moving outward / inward, by |x|: " + ", ".join(cells))
     return 0
 
 

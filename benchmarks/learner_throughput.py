@@ -14,7 +14,8 @@ It prints the median seconds per update, the ratio to the baseline, FLOPs per up
 (``torch.utils.flop_counter``: matmuls and convolutions), the achieved FLOP/s, and the fp32 and bf16 matmul
 rates measured in the same run; then the share of an eager update spent in each part (convolutions, RSSM
 steps, heads and losses, optimiser steps), measured by timing each part alone with its backward pass (the
-compiled update is two whole graphs, so its parts cannot be timed apart).
+compiled update is two whole graphs, so its parts cannot be timed apart). ``--profile N`` adds the N
+operators that take the most time in an unfused update, so the next bottleneck has a name.
 
     python benchmarks/learner_throughput.py --threads 2                       # 64×64 pixels: tiny, dmc, paper
     python benchmarks/learner_throughput.py --obs state --sizes tiny --threads 1  # the state-observation agent
@@ -86,9 +87,10 @@ def _timed(fn: Any, device: str) -> float:
 
 
 def bench(
-    obs: str, size: str, precision: str, iters: int, device: str, variants: list[str]
+    obs: str, size: str, precision: str, iters: int, device: str, variants: list[str], profile: int = 0
 ) -> dict[str, Any]:
-    """Seconds per update of each variant (alternated), FLOPs per update, and the eager update's parts."""
+    """Seconds per update of each variant (alternated), FLOPs per update, the eager update's parts, and the
+    ``profile`` costliest operators of the unfused update."""
     agents = {name: make_agent(obs, size, precision, device, **VARIANTS[name]) for name in variants}
     batch = make_batch(obs, 16, 50).to(device)
     compile_s = {}  # the first two updates: compiling, and the recompile for the second call's state
@@ -100,8 +102,23 @@ def bench(
             times[name].append(_timed(lambda a=agent: a.update(batch), device))
     with FlopCounterMode(display=False) as counter:
         agents["eager"].update(batch)
+    ops = top_ops(agents["unfused"], batch, profile) if profile and device == "cpu" else []
     return {"times": times, "flops": counter.get_total_flops(), "compile_s": compile_s,
-            "parts": parts(agents["eager"], batch, device)}  # fmt: skip
+            "parts": parts(agents["eager"], batch, device), "ops": ops}  # fmt: skip
+
+
+def top_ops(agent: DreamerV2Agent, batch: TensorDict, n: int) -> list[tuple[str, float, float]]:
+    """The ``n`` operators with the most self time in one update, by torch's profiler → (name, seconds, share
+    of all operators' self time)."""
+    from torch.profiler import ProfilerActivity, profile
+
+    agent.update(batch)  # warm: allocator and oneDNN primitive caches
+    with profile(activities=[ProfilerActivity.CPU]) as prof:
+        agent.update(batch)
+    ops = [e for e in prof.key_averages() if e.key.startswith("aten::")]
+    total = sum(e.self_cpu_time_total for e in ops)
+    ops.sort(key=lambda e: -e.self_cpu_time_total)
+    return [(e.key[6:], e.self_cpu_time_total / 1e6, e.self_cpu_time_total / total) for e in ops[:n]]
 
 
 def parts(agent: DreamerV2Agent, batch: TensorDict, device: str, reps: int = 3) -> dict[str, float]:
@@ -176,6 +193,8 @@ def main() -> int:
     p.add_argument("--variants", default=",".join(VARIANTS),
                    help="comma list; unfused (the baseline) and eager always run. Compiling 'compiled' (graph) takes "
                         "minutes per shape on 2 cores, so leave it out for a quick run")  # fmt: skip
+    p.add_argument("--profile", type=int, default=0, metavar="N",
+                   help="also print the N operators that take the most time in an unfused update (CPU)")  # fmt: skip
     args = p.parse_args()
     # unfused is the baseline; the FLOPs and the parts are measured on eager
     variants = ["unfused", "eager", *(v for v in args.variants.split(",") if v not in ("unfused", "eager"))]
@@ -195,7 +214,7 @@ def main() -> int:
     best: dict[tuple[str, str], float] = {}
     for size in args.sizes.split(","):
         for prec in args.precision.split(","):
-            r = bench(args.obs, size, prec, args.iters, args.device, variants)
+            r = bench(args.obs, size, prec, args.iters, args.device, variants, args.profile)
             med = {k: statistics.median(v) for k, v in r["times"].items()}
             rate = r["flops"] / med[shown]
             best[size, prec] = min(med.values())
@@ -204,6 +223,9 @@ def main() -> int:
             print(f"{size:>6} {prec:>5} " + " ".join(f"{med[v]:>10.3f}" for v in variants)
                   + f" {med['unfused'] / med[shown]:>7.2f}× {r['flops'] / 1e9:>9.1f} {rate / 1e9:>8.1f} "
                   f"{100 * rate / b16:>8.0f}% {r['compile_s'][shown]:>9.0f}  {shares}", flush=True)  # fmt: skip
+            if r["ops"]:
+                print("    unfused update, costliest operators: "
+                      + ", ".join(f"{k} {t * 1e3:.0f} ms ({100 * f:.0f}%)" for k, t, f in r["ops"]))  # fmt: skip
     for size in args.sizes.split(","):
         if (size, "fp32") in best and (size, "bf16") in best:
             print(
