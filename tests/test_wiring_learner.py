@@ -426,3 +426,50 @@ def test_return_normalisation_divides_advantages_by_the_ema_of_the_return_range(
     torch.testing.assert_close(once_ent, plain_ent)  # the entropy bonus is not scaled: that is the point
     twice, _ = grads(True, 2)  # the same batch again: the EMA of equal ranges stays the range
     torch.testing.assert_close(twice, plain / spread, rtol=1e-4, atol=1e-9)
+
+
+class _Column(nn.Module):
+    """A stand-in critic whose value of a feature is one of its entries (so values are set by hand)."""
+
+    def __init__(self, i: int) -> None:
+        super().__init__()
+        self.i = i
+
+    def forward(self, feat: torch.Tensor) -> torch.Tensor:
+        return feat[..., self.i : self.i + 1]
+
+
+def test_replay_value_loss_targets_by_hand() -> None:
+    """One sequence of 5 rows: rows 0-1 an episode cut by its time limit, rows 2-4 the next (row 2 is_first,
+    row 4 terminal). The TD(λ) targets use the real reward and termination and stop at the episode's end; rows
+    without a real next step in their episode (1: the cut, 4: terminal) carry no loss."""
+    gamma, lam = 0.9, 0.5
+    beh = Behavior(config(discount=gamma, discount_lambda=lam, precision="fp32"), 3)
+    beh.slow_critic, beh.critic = _Column(0), _Column(1)
+    slow = [1.0, 2.0, 3.0, 4.0, 5.0]
+    value = [1.5, 9.0, 2.0, 1.0, 9.0]  # rows 1 and 4 are not trained
+    feat = torch.tensor([slow, value]).t().reshape(1, 5, 2)
+    reward = torch.tensor([[0.0, 0.5, 0.0, 0.25, 1.0]])
+    is_first = torch.tensor([[True, False, True, False, False]])
+    terminal = torch.tensor([[False, False, False, False, True]])
+    r0 = 0.5 + gamma * ((1 - lam) * slow[1] + lam * slow[1])  # row 1 ends its episode: R_1 = v̄(s_1)
+    r3 = 1.0  # row 3 → row 4, which is terminal: no bootstrap
+    r2 = 0.25 + gamma * ((1 - lam) * slow[3] + lam * r3)
+    expected = 0.5 * ((value[0] - r0) ** 2 + (value[2] - r2) ** 2 + (value[3] - r3) ** 2) / 3
+    loss = beh.replay_value_loss(feat, reward, is_first, terminal)
+    assert loss.item() == pytest.approx(expected, rel=1e-6)
+
+
+def test_replay_value_loss_trains_the_critic_in_an_update() -> None:
+    """With repval_scale > 0 the update logs the loss and moves the critic differently than without it; the
+    world model's step is unchanged by it."""
+    batch = synthetic_replay(pixels=False).sample(4)
+    critics, models = [], []
+    for scale in (0.0, 1.0):
+        a = make_agent(seed=0, repval_scale=scale, compile=False)
+        metrics = a.update(batch.clone())
+        assert ("replay_value_loss" in metrics) == (scale > 0)
+        critics.append(torch.cat([p.detach().flatten() for p in a.behavior.critic.parameters()]))
+        models.append(torch.cat([p.detach().flatten() for p in a.world_model.parameters()]))
+    assert not torch.allclose(critics[0], critics[1])
+    torch.testing.assert_close(models[0], models[1])

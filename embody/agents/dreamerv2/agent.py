@@ -139,6 +139,14 @@ class DreamerV2Agent(Agent):
         terminal = batch["is_terminal"].reshape(-1)
         actor_loss, critic_loss, bmetrics = self.behavior.loss(self.world_model, start, terminal)
         metrics.update(bmetrics)
+        if self.cfg.repval_scale > 0:
+            B, T = batch.batch_size
+            rep = self.behavior.replay_value_loss(
+                post.feat().detach(), batch["reward"].reshape(B, T).float(), batch["is_first"].reshape(B, T),
+                batch["is_terminal"].reshape(B, T),
+            )  # fmt: skip
+            metrics["replay_value_loss"] = rep
+            critic_loss = critic_loss + self.cfg.repval_scale * rep
         # The two losses share no parameters (imagined features and returns are detached from the critic, the
         # advantages from the actor), so one backward pass of their sum gives each its own gradient.
         metrics["actor_grad_norm"], metrics["critic_grad_norm"] = self._clip_step(

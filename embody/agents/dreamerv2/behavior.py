@@ -160,6 +160,31 @@ class Behavior(nn.Module):
                    "imag_return": target.mean(), "imag_reward": reward.mean()}  # fmt: skip
         return actor_loss, critic_loss, metrics
 
+    def replay_value_loss(self, feat: Tensor, reward: Tensor, is_first: Tensor, terminal: Tensor) -> Tensor:
+        """The critic's loss on replayed posterior states (B, T, F), detached, with the batch's (B, T) reward,
+        is_first and is_terminal: ½(v(s_t) − R_t)² averaged over the rows that have a real next step in their
+        episode, with the TD(λ) target R_t = r_{t+1} + γ(1 − term_{t+1})·((1 − λ)·v̄(s_{t+1}) + λ·R_{t+1}) (v̄ the
+        slow critic; R = v̄ where a row has no next step)."""
+        cfg = self.cfg
+        with torch.no_grad(), autocast(cfg.precision, feat.device):
+            slow = self.slow_critic(feat).squeeze(-1).float()
+        T = feat.shape[1]
+        has_next = torch.zeros_like(terminal, dtype=torch.bool)
+        has_next[:, :-1] = ~is_first[:, 1:].bool()
+        valid = has_next & ~terminal.bool()
+        cont = cfg.discount * (1.0 - terminal.float())
+        ret, out = slow[:, -1], [slow[:, -1]]
+        for t in reversed(range(T - 1)):
+            step = reward[:, t + 1] + cont[:, t + 1] * (
+                (1 - cfg.discount_lambda) * slow[:, t + 1] + cfg.discount_lambda * ret
+            )
+            ret = torch.where(has_next[:, t], step, slow[:, t])
+            out.append(ret)
+        target = torch.stack(out[::-1], 1)
+        with autocast(cfg.precision, feat.device):
+            value = self.critic(feat).squeeze(-1).float()
+        return (valid * 0.5 * (value - target).pow(2)).sum() / valid.sum().clamp(min=1)
+
     def _return_scale(self, target: Tensor) -> Tensor:
         """Update and return the EMA of the imagined returns' 5-95 % range (the first batch sets it)."""
         lo, hi = torch.quantile(target.flatten(), torch.tensor([0.05, 0.95], device=target.device))

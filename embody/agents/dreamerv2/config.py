@@ -96,6 +96,10 @@ class DreamerV2Config(StrictModel):
     # negligible: the policy collapses onto one action within a few hundred updates.
     return_norm: bool = False
     slow_critic_update: int = Field(100, gt=0)  # copy the critic into the slow target every N updates
+    # Weight of a second critic loss on the replayed sequences themselves (DreamerV3's replay value loss, here
+    # bootstrapped from the slow critic): TD(λ) targets from the real rewards and terminations, so that a slow
+    # drift the imagined horizon hides still lowers the value. 0 (off) is DreamerV2.
+    repval_scale: float = Field(0.0, ge=0)
 
     # Optimisation.
     model_lr: float = Field(2e-4, gt=0, le=1)
