@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 from known_task_diagnosis import feedback_gains
 from learner_throughput import make_agent, make_batch, top_ops
@@ -16,12 +17,15 @@ def test_feedback_gains_recover_a_linear_policy() -> None:
     torch.testing.assert_close(gains, torch.cat([true, torch.tensor([-0.5])]).double(), rtol=1e-6, atol=1e-6)
 
 
-def test_top_ops_names_the_costliest_operators_of_a_real_update() -> None:
-    """The tiny state agent's update: dense layers are among its costliest operators, shares in (0, 1]."""
+def test_top_ops_lists_the_operators_of_a_real_update_by_cost() -> None:
+    """The tiny state agent's update, profiled: every operator listed once, costliest first, shares summing to
+    1, the dense layers among them; ``n`` caps the list."""
     torch.manual_seed(0)
     agent = make_agent("state", "tiny", "fp32", "cpu", compile=False, fused_heads=False)
-    ops = top_ops(agent, make_batch("state", 4, 10), 8)
-    assert len(ops) == 8
-    assert all(0 < share <= 1 for _, _, share in ops) and sum(share for _, _, share in ops) <= 1 + 1e-9
+    batch = make_batch("state", 4, 10)
+    ops = top_ops(agent, batch, 10**6)
+    names = [name for name, _, _ in ops]
+    assert len(names) == len(set(names)) > 10 and {"mm", "addmm"} <= set(names)
     assert [t for _, t, _ in ops] == sorted((t for _, t, _ in ops), reverse=True)
-    assert {"mm", "addmm"} & {name for name, _, _ in ops}, ops
+    assert sum(share for _, _, share in ops) == pytest.approx(1.0, abs=1e-9)
+    assert len(top_ops(agent, batch, 3)) == 3
