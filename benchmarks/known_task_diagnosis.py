@@ -171,7 +171,7 @@ def main() -> int:
         print("  the policy as state feedback, on the replay's later half: logit(push right) − logit(push left) ≈ "
               + ", ".join(f"{g:+.2f}·{n}" for g, n in zip(gains[:-1].tolist(), CARTPOLE_DIMS, strict=True))
               + f", bias {gains[-1]:+.2f}; each gain × its std: "
-              + ", ".join(f"{float(g * sd):+.2f}" for g, sd in zip(gains, spread, strict=False)))  # fmt: skip
+              + ", ".join(f"{float(g * sd):+.2f}" for g, sd in zip(gains[:-1], spread, strict=True)))  # fmt: skip
         outward = final[:, 0] * final[:, 1] > 0
         cells = []
         for lo, hi in zip(edges[:-2:2], edges[2::2], strict=True):

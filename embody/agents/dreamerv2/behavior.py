@@ -1,6 +1,6 @@
 """DreamerV2 behaviour learning: imagination, λ-returns, an actor with entropy (REINFORCE gradients, dynamics
 backpropagation through the imagined rollout, or a mix), an MSE critic and its slow target copied every
-``slow_critic_update`` updates."""
+``slow_critic_update`` updates; with ``repval_scale`` > 0 the critic is also fitted on the replayed sequences."""
 
 from __future__ import annotations
 
