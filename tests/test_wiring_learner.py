@@ -428,24 +428,13 @@ def test_return_normalisation_divides_advantages_by_the_ema_of_the_return_range(
     torch.testing.assert_close(twice, plain / spread, rtol=1e-4, atol=1e-9)
 
 
-class _Column(nn.Module):
-    """A stand-in critic whose value of a feature is one of its entries (so values are set by hand)."""
-
-    def __init__(self, i: int) -> None:
-        super().__init__()
-        self.i = i
-
-    def forward(self, feat: torch.Tensor) -> torch.Tensor:
-        return feat[..., self.i : self.i + 1]
-
-
 def test_replay_value_loss_targets_by_hand() -> None:
     """One sequence of 5 rows: rows 0-1 an episode cut by its time limit, rows 2-4 the next (row 2 is_first,
     row 4 terminal). The TD(λ) targets use the real reward and termination and stop at the episode's end; rows
     without a real next step in their episode (1: the cut, 4: terminal) carry no loss."""
     gamma, lam = 0.9, 0.5
     beh = Behavior(config(discount=gamma, discount_lambda=lam, precision="fp32"), 3)
-    beh.slow_critic, beh.critic = _Column(0), _Column(1)
+    beh.slow_critic, beh.critic = Column(0), Column(1)
     slow = [1.0, 2.0, 3.0, 4.0, 5.0]
     value = [1.5, 9.0, 2.0, 1.0, 9.0]  # rows 1 and 4 are not trained
     feat = torch.tensor([slow, value]).t().reshape(1, 5, 2)

@@ -168,21 +168,14 @@ class Behavior(nn.Module):
         cfg = self.cfg
         with torch.no_grad(), autocast(cfg.precision, feat.device):
             slow = self.slow_critic(feat).squeeze(-1).float()
-        T = feat.shape[1]
-        has_next = torch.zeros_like(terminal, dtype=torch.bool)
-        has_next[:, :-1] = ~is_first[:, 1:].bool()
-        valid = has_next & ~terminal.bool()
-        cont = cfg.discount * (1.0 - terminal.float())
-        ret, out = slow[:, -1], [slow[:, -1]]
-        for t in reversed(range(T - 1)):
-            step = reward[:, t + 1] + cont[:, t + 1] * (
-                (1 - cfg.discount_lambda) * slow[:, t + 1] + cfg.discount_lambda * ret
-            )
-            ret = torch.where(has_next[:, t], step, slow[:, t])
-            out.append(ret)
-        target = torch.stack(out[::-1], 1)
+        has_next = ~is_first[:, 1:].bool()  # (B, T-1): row t's episode goes on to row t+1
+        # A row without a next step gets R = v̄ through a zero discount and v̄ in the reward's place.
+        reward = torch.where(has_next, reward[:, 1:], slow[:, :-1])
+        disc = torch.where(has_next, cfg.discount * (1.0 - terminal[:, 1:].float()), 0.0)
+        target = lambda_return(reward.t(), slow[:, 1:].t(), disc.t(), cfg.discount_lambda).t()
+        valid = has_next & ~terminal[:, :-1].bool()
         with autocast(cfg.precision, feat.device):
-            value = self.critic(feat).squeeze(-1).float()
+            value = self.critic(feat[:, :-1]).squeeze(-1).float()
         return (valid * 0.5 * (value - target).pow(2)).sum() / valid.sum().clamp(min=1)
 
     def _return_scale(self, target: Tensor) -> Tensor:
