@@ -10,7 +10,7 @@ from dreamer_fixtures import agent, config, synthetic_replay
 
 from embody.agents.dreamerv2.behavior import lambda_return
 from embody.agents.dreamerv2.normalize import MIN_VAR, RunningNorm
-from embody.agents.dreamerv2.world_model import categorical_kl, kl_balance_loss
+from embody.agents.dreamerv2.world_model import categorical_kl, kl_balance_loss, resolve_precision
 
 LOSSES = ["model_loss", "rec_loss", "reward_loss", "discount_loss", "kl_loss", "actor_loss", "critic_loss"]
 
@@ -196,6 +196,23 @@ def test_config_sizes_and_overrides() -> None:
     assert DreamerV2Config(size="paper", deter=300).deter == 300
     with pytest.raises(ValueError):
         DreamerV2Config(size="paper", nonsense=1)
+
+
+@pytest.mark.parametrize("native", [False, True])
+def test_auto_precision_is_bf16_only_where_the_cpu_multiplies_bf16_natively(
+    native: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The default ``auto`` must not pick bf16 on an AVX2-only CPU, where oneDNN's bf16 matmul ran ~600 × slower
+    than fp32; explicit choices pass through whatever the CPU."""
+    monkeypatch.setattr(torch.cpu, "_is_amx_tile_supported", lambda: native)
+    monkeypatch.setattr(torch.cpu, "_is_avx512_bf16_supported", lambda: False)
+    from embody.agents.dreamerv2 import DreamerV2Config
+
+    assert DreamerV2Config().precision == "auto"
+    built = agent(False, precision="auto")
+    assert built.cfg.precision == ("bf16" if native else "fp32")
+    assert resolve_precision("bf16", torch.device("cpu")) == "bf16"
+    assert resolve_precision("fp32", torch.device("cpu")) == "fp32"
 
 
 def test_initialisation_is_glorot_uniform_with_zero_biases() -> None:

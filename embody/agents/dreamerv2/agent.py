@@ -15,7 +15,7 @@ from embody.agents.base import Agent
 from embody.agents.dreamerv2.behavior import Behavior
 from embody.agents.dreamerv2.config import DreamerV2Config
 from embody.agents.dreamerv2.openloop import openloop
-from embody.agents.dreamerv2.world_model import State, WorldModel, autocast, sample_onehot
+from embody.agents.dreamerv2.world_model import State, WorldModel, autocast, resolve_precision, sample_onehot
 from embody.envs.keys import observation_key
 
 # Inductor's on-disk cache: a second process (or run) with the same shapes loads the compiled steps instead of
@@ -46,8 +46,9 @@ class DreamerV2Agent(Agent):
         action_spec: Any,
         device: str | torch.device = "cpu",
     ):
-        self.cfg = cfg
         self.device = torch.device(device)
+        cfg = cfg.model_copy(update={"precision": resolve_precision(cfg.precision, self.device)})
+        self.cfg = cfg
         self.obs_key = observation_key(observation_spec)
         self.num_actions = num_actions(action_spec)
         obs_shape = tuple(observation_spec[self.obs_key].shape)

@@ -111,7 +111,9 @@ class DreamerV2Config(StrictModel):
     batch_size: int = Field(16, gt=0, le=4096)
     batch_length: int = Field(50, ge=2, le=1000)
 
-    precision: Literal["bf16", "fp32"] = "bf16"
+    # auto: bf16 where the device has native bf16 matmuls (CUDA, AMX, AVX512-BF16), fp32 elsewhere; the agent
+    # resolves it when it is built (``world_model.resolve_precision``).
+    precision: Literal["auto", "bf16", "fp32"] = "auto"
     # Speed: torch.compile the update (cached by inductor on disk), and run the heads that read the same
     # features as one stack. Both change speed only, not the function. compile_scope "step" compiles the
     # per-step functions (seconds to compile); "graph" each half of the update whole: faster updates, but

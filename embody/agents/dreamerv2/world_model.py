@@ -8,6 +8,7 @@ starts), ``reward`` (1,) received on arriving at step t, ``is_first`` (1,) and `
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import torch
 import torch.nn.functional as F
@@ -337,6 +338,18 @@ class WorldModel(nn.Module):
         metrics = {"model_loss": total, "rec_loss": image, "reward_loss": rew, "discount_loss": disc,
                    "kl_loss": kl, "kl": kl_raw}  # fmt: skip
         return total, metrics
+
+
+def resolve_precision(precision: str, device: torch.device) -> Literal["bf16", "fp32"]:
+    """``auto`` → bf16 where the device multiplies bf16 natively (a CUDA card that supports it, or a CPU with
+    AMX or AVX512-BF16), else fp32: on an AVX2-only CPU oneDNN's bf16 matmul ran ~600 × slower than fp32."""
+    if precision != "auto":
+        return "bf16" if precision == "bf16" else "fp32"
+    if device.type == "cuda":
+        native = torch.cuda.is_bf16_supported()
+    else:
+        native = torch.cpu._is_amx_tile_supported() or torch.cpu._is_avx512_bf16_supported()
+    return "bf16" if native else "fp32"
 
 
 def autocast(precision: str, device: torch.device) -> torch.autocast:
