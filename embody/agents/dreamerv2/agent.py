@@ -47,8 +47,7 @@ class DreamerV2Agent(Agent):
         device: str | torch.device = "cpu",
     ):
         self.device = torch.device(device)
-        cfg = cfg.model_copy(update={"precision": resolve_precision(cfg.precision, self.device)})
-        self.cfg = cfg
+        self.cfg = cfg = cfg.model_copy(update={"precision": resolve_precision(cfg.precision, self.device)})
         self.obs_key = observation_key(observation_spec)
         self.num_actions = num_actions(action_spec)
         obs_shape = tuple(observation_spec[self.obs_key].shape)
