@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import gymnasium as gym
 import pytest
 import torch
+from behavior_true_dynamics import cartpole_step, terminated
 from known_task_diagnosis import feedback_gains
 from learner_throughput import make_agent, make_batch, top_ops
 
@@ -29,3 +31,21 @@ def test_top_ops_lists_the_operators_of_a_real_update_by_cost() -> None:
     assert [t for _, t, _ in ops] == sorted((t for _, t, _ in ops), reverse=True)
     assert sum(share for _, _, share in ops) == pytest.approx(1.0, abs=1e-9)
     assert len(top_ops(agent, batch, 3)) == 3
+
+
+def test_true_dynamics_are_gymnasiums_cartpole() -> None:
+    """The benchmark's CartPole steps like Gymnasium's, to float precision over a random episode, and ends when
+    Gymnasium's does."""
+    env = gym.make("CartPole-v1")
+    obs, _ = env.reset(seed=3)
+    state = torch.tensor(obs, dtype=torch.float64)[None]
+    g = torch.Generator().manual_seed(3)
+    for _ in range(500):
+        push = int(torch.randint(2, (1,), generator=g))
+        obs, _, term, _, _ = env.step(push)
+        state = cartpole_step(state, torch.tensor([float(push)], dtype=torch.float64))
+        torch.testing.assert_close(state[0].float(), torch.tensor(obs), rtol=1e-5, atol=1e-5)
+        assert bool(terminated(state)[0]) == term
+        if term:
+            break
+    assert term

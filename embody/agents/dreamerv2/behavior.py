@@ -132,16 +132,31 @@ class Behavior(nn.Module):
     def objective(
         self, feats: Tensor, logp: Tensor, ent: Tensor, is_terminal: Tensor
     ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
-        """The losses of an imagined rollout (feats (H+1, N, F), log-probs and entropies (H, N)):
+        """The losses of an imagined rollout (feats (H+1, N, F), log-probs and entropies (H, N)), with the world
+        model's r̂ and ĉ and the slow critic's values (``targets``) → (actor loss, critic loss, metrics)."""
+        assert self.wm is not None
+        reward, cont, slow = self.targets(self.wm, feats)
+        return self.losses(feats, reward, cont, slow, logp, ent, is_terminal)
+
+    def losses(
+        self,
+        feats: Tensor,
+        reward: Tensor,
+        cont: Tensor,
+        slow: Tensor,
+        logp: Tensor,
+        ent: Tensor,
+        is_terminal: Tensor,
+    ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
+        """The losses of a rollout from its rewards and continuations (H, N) and slow values (H+1, N), whatever
+        produced them (``benchmarks/behavior_true_dynamics.py`` gives CartPole's own):
 
         actor: −w_t·(ρ·R_t + (1 − ρ)·log π(a_t|s_t)·sg(R_t − v_slow(s_t)) + η·H[π(s_t)]) with ρ =
         ``actor_grad_mix`` (R_t's gradient flows back through the imagined dynamics), critic:
         w_t·½(v(s_t) − sg(R_t))², both averaged over (H, N); w_t = (1 − terminal(s_0))·Π_{i≤t} γ·ĉ(s_i) is the
         chance s_t is reached (no gradient)."""
-        assert self.wm is not None
         cfg = self.cfg
         mix = cfg.actor_grad_mix
-        reward, cont, slow = self.targets(self.wm, feats)
         disc = cfg.discount * cont
         target = lambda_return(reward, slow[1:], disc, cfg.discount_lambda)
         with torch.no_grad():
