@@ -39,8 +39,11 @@ EVAL_EPISODES = 5
 TRAIN_RATIO = 128.0
 # The same for both bodies. DreamerV2's Atari learning rates (actor 4e-5) are tuned for 10^8 frames; at this
 # budget the actor barely moves in a few thousand updates.
+# The last three keep the agent defaults its recorded figures were made with (docs/results/walk_from_state.md),
+# from before the CartPole check changed them.
 AGENT = ("agent.model_lr=3e-4", "agent.actor_lr=2e-4", "agent.critic_lr=2e-4", "agent.return_norm=true",
-         "agent.actor_entropy=3e-2")  # fmt: skip
+         "agent.actor_entropy=3e-2", "agent.kl_free=1.0", "agent.obs_norm=false",
+         "agent.slow_critic_update=100")  # fmt: skip
 WHY = (
     "A tiny state update with its env steps took 0.23-0.27 s per process with both cores to the benchmark (0.7 s",
     "when shared with other jobs), so 128 replayed steps per env step (16,000 updates, ~65 min) fits 90 minutes",

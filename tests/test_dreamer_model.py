@@ -103,18 +103,20 @@ def test_lambda_returns_match_a_hand_computed_example() -> None:
     assert lambda_return(reward, next_value, disc, 1.0)[0, 0].item() == pytest.approx(mc0)
 
 
-def test_slow_critic_changes_only_every_100_updates() -> None:
+def test_slow_critic_changes_only_every_slow_critic_update_updates() -> None:
+    """The shipped cadence (10 updates): unchanged for 9, the critic copied at the 10th, unchanged after."""
     ag = agent(False, batch_size=2, batch_length=6, horizon=3)
     replay = synthetic_replay(False)
     replay.slice_len = 6
     slow = lambda: [p.clone() for p in ag.behavior.slow_critic.parameters()]  # noqa: E731
     critic = lambda: [p.clone() for p in ag.behavior.critic.parameters()]  # noqa: E731
     initial = slow()
-    for _ in range(99):
+    assert ag.cfg.slow_critic_update == 10
+    for _ in range(9):
         ag.update(replay.sample(2))
         assert all(torch.equal(a, b) for a, b in zip(initial, slow(), strict=True))
     assert not all(torch.equal(a, b) for a, b in zip(initial, critic(), strict=True))
-    ag.update(replay.sample(2))  # update 100: the critic is copied
+    ag.update(replay.sample(2))  # update 10: the critic is copied
     assert all(torch.equal(a, b) for a, b in zip(critic(), slow(), strict=True))
     copied = slow()
     ag.update(replay.sample(2))
@@ -233,12 +235,15 @@ def test_initialisation_is_glorot_uniform_with_zero_biases() -> None:
     assert torch.all(gru_norm.weight == 1) and torch.all(gru_norm.bias == 0)
 
 
-def test_kl_defaults_are_dreamerv2s_dmc_pairing() -> None:
-    from embody.agents.dreamerv2 import DreamerV2Config
-
-    cfg = DreamerV2Config()
-    # DreamerV2 (Hafner et al. 2021), configs for DMC: KL scale 1.0 with 1 free nat, balance 0.8.
-    assert (cfg.kl_scale, cfg.kl_free, cfg.kl_balance) == (1.0, 1.0, 0.8)
+def test_kl_defaults_are_dreamerv2s_dmc_pairing_for_pixels_and_free_of_free_nats_for_vectors() -> None:
+    """DreamerV2 (Hafner et al. 2021), configs for DMC: KL scale 1.0 with 1 free nat, balance 0.8, for pixels;
+    a state vector's KL stays under a nat, so there the free nats are 0 and the prior always trains. The
+    agent's config says what ran; an explicit value is kept for either."""
+    for pixels, free in ((True, 1.0), (False, 0.0)):
+        cfg = agent(pixels).cfg
+        assert (cfg.kl_scale, cfg.kl_free, cfg.kl_balance) == (1.0, free, 0.8)
+        assert agent(pixels).world_model.cfg.kl_free == free
+        assert agent(pixels, kl_free=0.5).cfg.kl_free == 0.5
 
 
 @pytest.mark.parametrize("fused", [False, True])
@@ -290,5 +295,6 @@ def test_state_observations_are_standardised_by_the_training_batches() -> None:
     other = agent(False, seed=9, obs_norm=True)
     other.load_state_dict(ag.state_dict())  # the statistics are checkpointed with the weights
     assert torch.equal(other.world_model.obs_norm.scale, wm.obs_norm.scale)
-    assert agent(False).world_model.obs_norm is None  # off by default: DreamerV2's raw vector
+    assert agent(False).world_model.obs_norm is not None  # on by default
+    assert agent(False, obs_norm=False).world_model.obs_norm is None  # DreamerV2's raw vector
     assert agent(True, obs_norm=True).world_model.obs_norm is None  # pixels keep their fixed [-0.5, 0.5] scaling

@@ -15,7 +15,14 @@ from embody.agents.base import Agent
 from embody.agents.dreamerv2.behavior import Behavior
 from embody.agents.dreamerv2.config import DreamerV2Config
 from embody.agents.dreamerv2.openloop import openloop
-from embody.agents.dreamerv2.world_model import State, WorldModel, autocast, resolve_precision, sample_onehot
+from embody.agents.dreamerv2.world_model import (
+    State,
+    WorldModel,
+    autocast,
+    resolve_kl_free,
+    resolve_precision,
+    sample_onehot,
+)
 from embody.envs.keys import observation_key
 
 # Inductor's on-disk cache: a second process (or run) with the same shapes loads the compiled steps instead of
@@ -47,8 +54,10 @@ class DreamerV2Agent(Agent):
         device: str | torch.device = "cpu",
     ):
         self.device = torch.device(device)
-        self.cfg = cfg = cfg.model_copy(update={"precision": resolve_precision(cfg.precision, self.device)})
         self.obs_key = observation_key(observation_spec)
+        resolved = {"precision": resolve_precision(cfg.precision, self.device),
+                    "kl_free": resolve_kl_free(cfg.kl_free, self.obs_key)}  # fmt: skip
+        self.cfg = cfg = cfg.model_copy(update=resolved)  # what ran, for checkpoints and logs
         self.num_actions = num_actions(action_spec)
         obs_shape = tuple(observation_spec[self.obs_key].shape)
         self.world_model = WorldModel(cfg, self.obs_key, obs_shape, self.num_actions).to(self.device)

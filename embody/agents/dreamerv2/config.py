@@ -1,12 +1,16 @@
 """DreamerV2 hyperparameters, scaled by a named size preset.
 
-The world model's KL term is DreamerV2's DMC pairing (scale 1.0 with 1 free nat), the published choice for
-continuous physics seen through a camera, which is what the paper's robots are; Atari's pairing is scale 0.1
-with no free nats. Mixing the two (0.1 with 1 free nat) leaves the prior with an effective weight of 0.08 and
-no gradient whenever the batch's KL is under 1 nat. The actor is Atari's (REINFORCE gradients and entropy
-1e-3, since the actions are discrete; ``actor_grad_mix`` selects DMC's dynamics backpropagation, which did
-not reach the CartPole floor either: README), as are the discount head's loss scale (DMC tasks never
-terminate, so DMC has no discount head) and the learning rates.
+The world model's KL term is DreamerV2's DMC pairing (scale 1.0 with 1 free nat) for pixels, the published
+choice for continuous physics seen through a camera, which is what the paper's robots are; Atari's pairing is
+scale 0.1 with no free nats. A state vector carries less than a nat per step (the batch KL stayed at
+0.75-0.95 nats through a CartPole run), so there 1 free nat leaves the prior, all that imagination uses,
+without a gradient on most batches: ``kl_free`` left unset is 1 nat for pixels and 0 for vectors. The actor is
+Atari's (REINFORCE gradients and entropy 1e-3, since the actions are discrete; ``actor_grad_mix`` selects DMC's
+dynamics backpropagation), as are the discount head's loss scale (DMC tasks never terminate, so DMC has no
+discount head) and the model's and actor's learning rates. The critic learns 3 x faster (3e-4) and its slow
+target is refreshed every 10 updates rather than 100: with Atari's 1e-4 the behaviour learner did not learn
+CartPole even on the true dynamics (``benchmarks/behavior_true_dynamics.py``), and a 20k-step run at the
+default replay ratio has only 2,000 updates (README: "The learner").
 
 Every field can be overridden from a recipe's ``agent:`` section. Size-dependent fields default to ``None``
 and are filled from ``SIZES[size]`` unless the recipe sets them explicitly.
@@ -71,16 +75,16 @@ class DreamerV2Config(StrictModel):
 
     # World model loss.
     kl_balance: float = Field(0.8, ge=0, le=1)
-    kl_free: float = Field(1.0, ge=0)  # nats, applied to the KL summed over the categoricals (DMC)
+    # nats, applied to the KL summed over the categoricals; None: 1.0 for pixels (DMC), 0 for state vectors
+    kl_free: float | None = Field(None, ge=0)
     kl_scale: float = Field(1.0, ge=0)  # DMC (Atari: 0.1, with no free nats)
     reward_scale: float = Field(1.0, ge=0)
     discount_scale: float = Field(5.0, ge=0)  # DreamerV2 Atari loss scale of the discount head
     image_scale: float = Field(1.0, ge=0)
     # Standardise a state-vector observation by running statistics (encoder input and decoder target):
-    # DreamerV2's unit-variance decoder loss all but ignores small-scale dimensions. Off is DreamerV2. On
-    # CartPole it cut the pole angle's reconstruction error 3x; with kl_free=0 it gave the best 20k check, still
-    # under the floor (README). No effect on pixels.
-    obs_norm: bool = False
+    # DreamerV2's unit-variance decoder loss all but ignores small-scale dimensions (on CartPole the pole angle's
+    # reconstruction error fell 3x with it). False is DreamerV2's raw vector. No effect on pixels.
+    obs_norm: bool = True
 
     # Behaviour.
     discount: float = Field(0.99, gt=0, le=1)
@@ -95,7 +99,8 @@ class DreamerV2Config(StrictModel):
     # every step) give returns ~100x an Atari game's clipped sparse ones, which leaves the entropy bonus
     # negligible: the policy collapses onto one action within a few hundred updates.
     return_norm: bool = False
-    slow_critic_update: int = Field(100, gt=0)  # copy the critic into the slow target every N updates
+    # Copy the critic into the slow target every N updates (DreamerV2: 100; see the module note).
+    slow_critic_update: int = Field(10, gt=0)
     # Weight of a second critic loss on the replayed sequences themselves (DreamerV3's replay value loss, here
     # bootstrapped from the slow critic): TD(λ) targets from the real rewards and terminations, so that a slow
     # drift the imagined horizon hides still lowers the value. 0 (off) is DreamerV2.
@@ -104,7 +109,7 @@ class DreamerV2Config(StrictModel):
     # Optimisation.
     model_lr: float = Field(2e-4, gt=0, le=1)
     actor_lr: float = Field(4e-5, gt=0, le=1)
-    critic_lr: float = Field(1e-4, gt=0, le=1)
+    critic_lr: float = Field(3e-4, gt=0, le=1)  # DreamerV2 Atari: 1e-4 (see the module note)
     adam_eps: float = Field(1e-5, gt=0)
     grad_clip: float = Field(100.0, gt=0)
     weight_decay: float = Field(1e-6, ge=0)

@@ -234,7 +234,8 @@ class WorldModel(nn.Module):
 
     def __init__(self, cfg: DreamerV2Config, obs_key: str, obs_shape: tuple[int, ...], actions: int) -> None:
         super().__init__()
-        self.cfg, self.obs_key = cfg, obs_key
+        self.cfg = cfg.model_copy(update={"kl_free": resolve_kl_free(cfg.kl_free, obs_key)})
+        self.obs_key = obs_key
         units, layers, feat = int(cfg.mlp_units), int(cfg.mlp_layers), cfg.feat_size
         self.obs_norm: RunningNorm | None = None
         if obs_key == "pixels":
@@ -338,6 +339,14 @@ class WorldModel(nn.Module):
         metrics = {"model_loss": total, "rec_loss": image, "reward_loss": rew, "discount_loss": disc,
                    "kl_loss": kl, "kl": kl_raw}  # fmt: skip
         return total, metrics
+
+
+def resolve_kl_free(kl_free: float | None, obs_key: str) -> float:
+    """Unset free nats → DreamerV2's DMC 1 nat for pixels, 0 for a state vector, whose KL stays under a nat
+    (the config's module note)."""
+    if kl_free is not None:
+        return kl_free
+    return 1.0 if obs_key == "pixels" else 0.0
 
 
 def resolve_precision(precision: str, device: torch.device) -> Literal["bf16", "fp32"]:
