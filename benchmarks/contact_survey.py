@@ -80,7 +80,8 @@ def survey(name: str, episodes: int = 10, steps: int = 500, sets: tuple[str, ...
     sim = simulation(name, sets)
     m, d, c = sim.model, sim.data, sim.composed
     ground = m.geom("ground").id
-    feet = [m.geom(g).id for side in c.parts.feet.values() for g in side]
+    is_foot = np.zeros(m.ngeom, dtype=bool)  # a lookup per substep, cheaper than np.isin
+    is_foot[[m.geom(g).id for side in c.parts.feet.values() for g in side]] = True
     pelvis = m.body("pelvis").id
     out = Survey(weight=body_weight(m))
     for episode_end in random_substeps(sim, episodes, steps):
@@ -92,7 +93,7 @@ def survey(name: str, episodes: int = 10, steps: int = 500, sets: tuple[str, ...
         contacts, other = ground_contacts(d, ground)
         if not len(contacts):
             continue
-        foot = np.isin(other, feet)
+        foot = is_foot[other]
         if foot.any():
             out.foot_penetration.append(float(-d.contact.dist[contacts[foot]].min()))
         forces = normal_forces(m, d, contacts)

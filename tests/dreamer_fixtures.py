@@ -29,11 +29,13 @@ def specs(pixels: bool, actions: int = 3) -> tuple[Composite, OneHot]:
     return obs, OneHot(actions)
 
 
-def synthetic_replay(pixels: bool, actions: int = 3, episodes: int = 8, length: int = 30, seed: int = 0) -> Replay:
+def synthetic_replay(
+    pixels: bool, actions: int = 3, episodes: int = 8, length: int = 30, seed: int = 0, slice_len: int | None = None
+) -> Replay:
     """A replay buffer of structured fake episodes: the observation drifts with the action, reward follows it."""
     g = torch.Generator().manual_seed(seed)
     key = "pixels" if pixels else "observation"
-    replay = Replay(10_000, key, actions, slice_len=SMALL["batch_length"])
+    replay = Replay(10_000, key, actions, slice_len=slice_len or int(SMALL["batch_length"]))
     for _ in range(episodes):
         a = torch.randint(actions, (length,), generator=g)
         a[0] = 0

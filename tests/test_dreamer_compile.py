@@ -12,7 +12,7 @@ from embody.agents.dreamerv2.world_model import mlp
 
 def _losses(pixels: bool, steps: int = 2, **over: object) -> list[dict[str, float]]:
     ag = agent(pixels, seed=0, **over)
-    replay = synthetic_replay(pixels, seed=1)
+    replay = synthetic_replay(pixels, seed=1, slice_len=ag.cfg.batch_length)
     torch.manual_seed(1)
     batches = [replay.sample(4) for _ in range(steps)]  # different rows: obs_norm's statistics move
     out = []
@@ -24,16 +24,19 @@ def _losses(pixels: bool, steps: int = 2, **over: object) -> list[dict[str, floa
 
 # mix 1: the actor's gradient backpropagated through the imagined dynamics; obs_norm: compiled code must read
 # the running statistics as they are now, not as they were when it was compiled
-CASES = [(False, "graph", 0.0, False), (True, "graph", 0.0, False), (False, "step", 0.0, False),
-         (False, "step", 1.0, False), (False, "step", 0.0, True)]  # fmt: skip
+# graph with the state encoder compiles for ~2 min on a cold cache: slow-marked; the pixel agent's runs in CI
+CASES = [pytest.param(False, "graph", 0.0, False, marks=pytest.mark.slow), (True, "graph", 0.0, False),
+         (False, "step", 0.0, False), (False, "step", 1.0, False), (False, "step", 0.0, True)]  # fmt: skip
 
 
 @pytest.mark.parametrize(("pixels", "scope", "mix", "norm"), CASES)
 def test_compiled_and_eager_updates_give_the_same_losses(
     pixels: bool, scope: str, mix: float, norm: bool
 ) -> None:
-    eager = _losses(pixels, compile=False, actor_grad_mix=mix, obs_norm=norm)
-    compiled = _losses(pixels, compile=True, compile_scope=scope, actor_grad_mix=mix, obs_norm=norm)
+    # `graph` unrolls every filtering and imagined step into one graph: short ones keep its compile in CI short
+    short = {"batch_length": 6, "horizon": 3} if scope == "graph" else {}
+    eager = _losses(pixels, compile=False, actor_grad_mix=mix, obs_norm=norm, **short)
+    compiled = _losses(pixels, compile=True, compile_scope=scope, actor_grad_mix=mix, obs_norm=norm, **short)
     for e, c in zip(eager, compiled, strict=True):  # the second update runs on weights the first one changed
         for key in (
             "model_loss",

@@ -16,6 +16,12 @@ from embody.sim.contacts import body_weight, ground_contacts, normal_forces
 STIFFNESS = 1e6  # the slope's default ground stiffness [N/m] (docs/physics.md)
 
 
+def surveyed(*marks: pytest.MarkDecorator) -> list:
+    """Every preset, each in its own xdist group (`--dist loadgroup`): `survey` is cached per process, so the
+    tests that read one preset's survey run on one worker and pay for it once."""
+    return [pytest.param(n, marks=[pytest.mark.xdist_group(f"survey:{n}"), *marks]) for n in ALL_PRESETS]
+
+
 # Every preset that stands unaided: without its ankle spring the passive model folds at the ankle, and the
 # spring-less back-drivable model sinks onto its knees with its free toes still rocking after 3 s.
 STANDING = [
@@ -50,13 +56,13 @@ def test_a_static_load_sinks_every_body_by_load_over_stiffness(name: str) -> Non
     assert np.allclose(ratios, STIFFNESS, rtol=0.05), np.round(ratios)
 
 
-@pytest.mark.parametrize("name", ALL_PRESETS)
+@pytest.mark.parametrize("name", surveyed())
 def test_random_episodes_stay_finite_and_stable(name: str) -> None:
     s = survey(name)
     assert s.finite and s.warnings == 0
 
 
-@pytest.mark.parametrize("name", ALL_PRESETS)
+@pytest.mark.parametrize("name", surveyed())
 def test_only_the_feet_touch_the_ground_while_upright(name: str) -> None:
     """While the pelvis is above 0.5 m, every ground contact is a foot geom (ankle segment, heel, toe)."""
     s = survey(name)
@@ -70,16 +76,14 @@ def test_only_the_feet_touch_the_ground_while_upright(name: str) -> None:
 FORCE_MISS = "leg impacts and servo presses: summed ground force 90-159 x body weight in one substep, see docs"
 
 
-@pytest.mark.parametrize("name", ALL_PRESETS)
+@pytest.mark.parametrize("name", surveyed())
 def test_feet_sink_at_most_10_mm(name: str) -> None:
     pen = np.asarray(survey(name).foot_penetration)
     assert pen.max() <= 0.010, f"max {pen.max() * 1000:.1f} mm"
     assert np.percentile(pen, 99) <= 0.003, f"p99 {np.percentile(pen, 99) * 1000:.2f} mm"
 
 
-@pytest.mark.parametrize(
-    "name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=FORCE_MISS)) for n in ALL_PRESETS]
-)
+@pytest.mark.parametrize("name", surveyed(pytest.mark.xfail(strict=True, reason=FORCE_MISS)))
 def test_peak_ground_force_is_at_most_20_body_weights(name: str) -> None:
     """The ground's whole push on the body in one substep: every ground contact's normal force, summed."""
     s = survey(name)

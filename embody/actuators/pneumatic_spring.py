@@ -79,11 +79,8 @@ class PneumaticSpring(Actuator):
 
     def __init__(self, name: str, config: PneumaticSpringConfig) -> None:
         self.name, self.config = name, config
-        self._wires = np.zeros(0, dtype=int)  # tendon ids, set by `bind`
-        self._rest = np.zeros(0)
-        self._jac = np.zeros(0, dtype=int)  # the wires' entries of the sparse tendon Jacobian
-        self._dof = np.zeros(0, dtype=int)  # the dof of each entry
-        self._row = np.zeros(0, dtype=int)  # the wire of each entry
+        # Per wire, set by `bind`: tendon id, rest length, and its (sparse Jacobian entry, dof) pairs.
+        self._plan: list[tuple[int, float, tuple[tuple[int, int], ...]]] = []
         self._dt = 0.0
 
     def describe(self, level: float) -> str:
@@ -96,12 +93,12 @@ class PneumaticSpring(Actuator):
 
     def bind(self, model: mujoco.MjModel) -> None:
         """Remember the compiled wires' ids and rest lengths for `before_substep`."""
-        self._wires = np.array([model.tendon(t).id for t in self.tendon_names()], dtype=int)
-        self._rest = model.tendon_lengthspring[self._wires, 1].copy()
-        adr, nnz = model.ten_J_rowadr[self._wires], model.ten_J_rownnz[self._wires]
-        self._jac = np.concatenate([np.arange(a, a + n) for a, n in zip(adr, nnz, strict=True)])
-        self._dof = model.ten_J_colind[self._jac].copy()
-        self._row = np.repeat(np.arange(len(self._wires)), nnz)
+        self._plan = []
+        for name in self.tendon_names():
+            w = model.tendon(name).id
+            entries = range(model.ten_J_rowadr[w], model.ten_J_rowadr[w] + model.ten_J_rownnz[w])
+            pairs = tuple((j, int(model.ten_J_colind[j])) for j in entries)
+            self._plan.append((w, float(model.tendon_lengthspring[w, 1]), pairs))
         self._dt = float(model.opt.timestep)
 
     def before_substep(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
@@ -111,13 +108,18 @@ class PneumaticSpring(Actuator):
         so the pull is zero and the damper still only dissipates. The wire's velocity is the last forward pass's
         Jacobian times the current qvel, so an impact that reverses it within a substep is seen at once.
         """
-        c, w = self.config, self._wires
-        speed = np.bincount(self._row, weights=data.ten_J[self._jac] * data.qvel[self._dof], minlength=len(w))
-        stretch = data.ten_length[w] + speed * self._dt - self._rest
-        shortening = np.maximum(-speed, 0.0)
-        pushes = shortening * c.damping > c.stiffness * stretch
-        damping = np.where(pushes, c.stiffness * stretch / np.maximum(shortening, 1e-12), c.damping)
-        model.tendon_damping[w] = np.where(stretch > 0, damping, 0.0)
+        # Scalar loops: with two wires of a few Jacobian entries each, numpy's per-call overhead was 4x the work.
+        k, c, dt = self.config.stiffness, self.config.damping, self._dt
+        jac, qvel, length, damping = data.ten_J, data.qvel, data.ten_length, model.tendon_damping
+        for w, rest, pairs in self._plan:
+            speed = sum(float(jac[j]) * float(qvel[dof]) for j, dof in pairs)
+            stretch = float(length[w]) + speed * dt - rest
+            if stretch <= 0:
+                damping[w] = 0.0
+            elif -speed * c > k * stretch:  # shortening too fast: only then is -speed > 0, so no division by 0
+                damping[w] = k * stretch / -speed
+            else:
+                damping[w] = c
 
     def tendon_names(self) -> list[str]:
         """The wire tendons, right side first; `compose` sets their rest length on the standing pose."""
