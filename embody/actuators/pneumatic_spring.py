@@ -20,7 +20,6 @@ from __future__ import annotations
 from typing import Annotated, Literal
 
 import mujoco
-import numpy as np
 from pydantic import Field, model_validator
 
 from embody.actuators.base import ActuatorConfig, Solref
