@@ -44,7 +44,7 @@ class RunDir:
     path: Path
 
     recipe = _file(RECIPE, "The recipe with every default written out.")
-    meta = _file("meta.json", "Package version, git commit, device.")
+    meta = _file("meta.json", "Package version, git commit, device, and what the agent resolved.")
     metrics = _file(METRICS, "One row per training episode.")
     eval_log = _file("eval.csv", "Periodic greedy evaluations during training.")
     tb = _file("tb", "TensorBoard event files.")

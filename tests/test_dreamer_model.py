@@ -229,7 +229,7 @@ def test_initialisation_is_glorot_uniform_with_zero_biases() -> None:
         bound = math.sqrt(6.0 / (fan_in + fan_out))  # Glorot & Bengio (2010): U(−b, b)
         assert w.abs().max() <= bound, m
         if w.numel() >= 1000:  # enough draws to pin the spread: U(−b, b) has sd b/√3 (PyTorch's default: 1/√fan_in)
-            assert float(w.std()) == pytest.approx(bound / math.sqrt(3), rel=0.1), m
+            assert float(w.detach().std()) == pytest.approx(bound / math.sqrt(3), rel=0.1), m
         assert m.bias is None or torch.all(m.bias == 0), m
     gru_norm = ag.world_model.rssm.gru.norm
     assert torch.all(gru_norm.weight == 1) and torch.all(gru_norm.bias == 0)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import signal
 import subprocess
 import sys
@@ -16,6 +17,7 @@ import pytest
 import torch
 from conftest import PRESETS
 
+from embody.agents.dreamerv2.world_model import resolve_precision
 from embody.cli import main
 from embody.recipe import load
 from embody.sim.simulation import Simulation
@@ -59,6 +61,9 @@ def test_run_directory_is_complete(runs: dict[str, Path], name: str) -> None:
         assert (run / file).is_file(), file
     _png_ok(run / "learning_curve.png")
     assert any(p.name.startswith("events.out.tfevents") for p in (run / "tb").iterdir())
+    # what `auto` and an unset kl_free became on this machine: the resolved recipe keeps what the user wrote
+    meta = json.loads((run / "meta.json").read_text())
+    assert meta["agent"] == {"precision": resolve_precision("auto", torch.device("cpu")), "kl_free": 1.0}
     rows = _rows(run / "metrics.csv")
     assert [int(r["episode"]) for r in rows] == [0, 1, 2, 3] and int(rows[-1]["env_step"]) == 200
     for column in (

@@ -19,6 +19,11 @@ class Agent(ABC):
     capabilities: frozenset[str] = frozenset()
     sequence_shape: tuple[int, int] | None = None  # (batch size, sequence length) of `update` batches; None: no learning
 
+    def resolved(self) -> dict[str, Any]:
+        """Settings this agent chose when it was built, from the machine or the observations (its ``auto``
+        values); the run's meta.json records them, since the resolved recipe keeps what the user wrote."""
+        return {}
+
     def reset(self) -> None:  # noqa: B027 (a no-op default: a policy without recurrent state keeps it)
         """Start a new episode (clear any recurrent state)."""
 

@@ -88,7 +88,7 @@ def train(
     agent = make_agent(agent_config, env.observation_spec, env.action_spec, device)
     loop = _Run(env_factory, env, agent, cfg, run, resuming, progress)
     if not resuming:
-        write_meta(run.meta, device=device)
+        write_meta(run.meta, device=device, agent=agent.resolved())
     interrupted = False
     try:
         while loop.counters["env_step"] < cfg.steps:
