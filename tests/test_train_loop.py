@@ -13,6 +13,7 @@ from tensordict import TensorDict
 from torchrl.data import Composite, OneHot, Unbounded
 from torchrl.envs import EnvBase
 
+from embody.agents.base import Agent
 from embody.training.config import TrainConfig
 from embody.training.schedule import Every, Ratio
 
@@ -42,7 +43,7 @@ class CounterEnv(EnvBase):
         pass
 
 
-class CountingAgent:
+class CountingAgent(Agent):
     """Acts at random and records every update batch (B, T) = (2, 5)."""
 
     sequence_shape = (2, 5)
@@ -51,9 +52,6 @@ class CountingAgent:
         self.batches: list[TensorDict] = []
         self.steps_at_update: list[int] = []
         self.acted = 0
-
-    def reset(self) -> None:
-        pass
 
     def act(self, obs: torch.Tensor, explore: bool = True) -> torch.Tensor:
         self.acted += 1
