@@ -316,3 +316,23 @@ def test_write_meta_records_versions_commit_start_time_and_extra(tmp_path: Path,
     assert meta == {"embody_version": embody.__version__, "git_commit": "abc123", "torch": torch.__version__,
                     "torchrl": torchrl.__version__, "tensordict": tensordict.__version__, "device": "cpu",
                     "seed": 3}  # fmt: skip
+
+
+def test_a_resume_appends_its_record_and_keeps_the_first(tmp_path: Path, monkeypatch) -> None:
+    path = tmp_path / "meta.json"
+    ck.write_meta(path, resume=True, device="cpu")  # nothing to keep: a resume without a record starts one
+    assert json.loads(path.read_text())["device"] == "cpu" and "resumes" not in json.loads(path.read_text())
+    monkeypatch.setattr(ck, "git_commit", lambda: "def456")
+    ck.write_meta(path, resume=True, device="cuda", agent={"precision": "bf16"})
+    ck.write_meta(path, resume=True, device="cpu", agent={"precision": "fp32"})
+    meta = json.loads(path.read_text())
+    assert meta["device"] == "cpu" and meta["git_commit"] != "def456"  # the first start's record stays
+    assert [(r["device"], r["agent"], r["git_commit"]) for r in meta["resumes"]] == [
+        ("cuda", {"precision": "bf16"}, "def456"),
+        ("cpu", {"precision": "fp32"}, "def456"),
+    ]
+    ck.write_meta(path, device="cpu")  # a fresh start replaces the history
+    assert "resumes" not in json.loads(path.read_text())
+    path.write_text("{not json")
+    ck.write_meta(path, resume=True, device="cpu")
+    assert json.loads(path.read_text())["device"] == "cpu"

@@ -116,6 +116,8 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
 
     for name in ("recipe.resolved.yaml", "meta.json", "learning_curve.png", "eval.csv"):
         assert (run_dir / name).exists(), name
+    meta = json.loads((run_dir / "meta.json").read_text())
+    assert [r["agent"] for r in meta["resumes"]] == [meta["agent"]]  # the resume recorded itself, once
     assert any((run_dir / "tb").iterdir())
     ep = np.load(run_dir / "episodes" / "ep000000.npz")
     assert ep["reward"].shape == ep["action"].shape == (int(rows[0]["length"]),)

@@ -177,12 +177,23 @@ def git_commit() -> str | None:
         return None
 
 
-def write_meta(path: Path, **extra: Any) -> None:
-    """meta.json: package versions, git commit, start time, and ``extra``."""
+def write_meta(path: Path, *, resume: bool = False, **extra: Any) -> None:
+    """meta.json: package versions, git commit, start time, and ``extra``. A resume keeps the first start's
+    record and appends its own to ``resumes``: it may run another commit on another machine, where ``auto``
+    resolves differently."""
     import tensordict
     import torchrl
 
     meta = {"embody_version": __version__, "git_commit": git_commit(), "torch": torch.__version__,
             "torchrl": torchrl.__version__, "tensordict": tensordict.__version__,
             "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **extra}  # fmt: skip
-    path.write_text(json.dumps(meta, indent=2))
+    if resume:
+        try:
+            first = json.loads(path.read_text())
+        except (OSError, ValueError):
+            first = None  # a lost or damaged record is no reason to refuse the resume: this one starts anew
+        if isinstance(first, dict):
+            meta = {**first, "resumes": [*first.get("resumes", []), meta]}
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(meta, indent=2))
+    os.replace(tmp, path)

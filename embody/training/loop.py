@@ -87,8 +87,7 @@ def train(
     env.set_seed(cfg.seed)
     agent = make_agent(agent_config, env.observation_spec, env.action_spec, device)
     loop = _Run(env_factory, env, agent, cfg, run, resuming, progress)
-    if not resuming:
-        write_meta(run.meta, device=device, agent=agent.resolved())
+    write_meta(run.meta, resume=resuming, device=device, agent=agent.resolved())
     interrupted = False
     try:
         while loop.counters["env_step"] < cfg.steps:
