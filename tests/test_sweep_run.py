@@ -251,8 +251,9 @@ def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
     assert " failed " in next(r for r in table.splitlines() if r.startswith("passive_walk_steps300/"))
     assert " finished " in next(r for r in table.splitlines() if r.startswith("passive_walk_steps50/"))
 
-    kept = {p: p.stat().st_mtime_ns for p in (short.done, short.metrics, long.meta)}
+    kept = {p: p.stat().st_mtime_ns for p in (short.done, short.metrics, short.meta)}
     short_attempts = _attempts(short.path)
+    first_start = json.loads(long.meta.read_text())["started"]
     assert main(argv) == 0  # the rerun
     printed = capsys.readouterr().out
     assert "finished, skipped" in printed and "resume: " in printed
@@ -262,6 +263,8 @@ def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
     rows = _rows(long.path)
     assert [int(r["episode"]) for r in rows] == list(range(len(rows))) and int(rows[-1]["env_step"]) == 300
     assert [a["rc"] for a in _attempts(long.path)] == [-9, -9, 0]
+    meta = json.loads(long.meta.read_text())  # the retry and the rerun each resumed: neither started afresh
+    assert meta["started"] == first_start and len(meta["resumes"]) == 2
 
 
 # The lock that `embody run` takes.
