@@ -46,9 +46,7 @@ def save_checkpoint(root: Path, agent: Any, replay: Any, counters: dict[str, Any
     )
     replay.dumps(tmp / "replay")
     os.replace(tmp, root / name)
-    pointer = root / "latest.tmp"
-    pointer.write_text(name)
-    os.replace(pointer, root / "latest")
+    _write_atomic(root / "latest", name)
     done = sorted(p for p in root.iterdir() if p.is_dir() and not p.name.endswith(".tmp"))
     for old in done[: max(0, len(done) - keep)]:
         if old.name != name:
@@ -194,6 +192,11 @@ def write_meta(path: Path, *, resume: bool = False, **extra: Any) -> None:
             first = None  # a lost or damaged record is no reason to refuse the resume: this one starts anew
         if isinstance(first, dict):
             meta = {**first, "resumes": [*first.get("resumes", []), meta]}
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(meta, indent=2))
+    _write_atomic(path, json.dumps(meta, indent=2))
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` whole or not at all: a kill mid-write leaves the old file."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
     os.replace(tmp, path)

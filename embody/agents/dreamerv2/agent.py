@@ -55,9 +55,9 @@ class DreamerV2Agent(Agent):
     ):
         self.device = torch.device(device)
         self.obs_key = observation_key(observation_spec)
-        self._resolved = {"precision": resolve_precision(cfg.precision, self.device),
-                          "kl_free": resolve_kl_free(cfg.kl_free, self.obs_key)}  # fmt: skip
-        self.cfg = cfg = cfg.model_copy(update=self._resolved)  # what ran, for checkpoints and logs
+        resolved = {"precision": resolve_precision(cfg.precision, self.device),
+                    "kl_free": resolve_kl_free(cfg.kl_free, self.obs_key)}  # fmt: skip
+        self.cfg = cfg = cfg.model_copy(update=resolved)  # what ran, for checkpoints and logs
         self.num_actions = num_actions(action_spec)
         obs_shape = tuple(observation_spec[self.obs_key].shape)
         self.world_model = WorldModel(cfg, self.obs_key, obs_shape, self.num_actions).to(self.device)
@@ -171,7 +171,7 @@ class DreamerV2Agent(Agent):
         return openloop(self.world_model, obs, prev_action, self.num_actions, context)
 
     def resolved(self) -> dict[str, Any]:
-        return dict(self._resolved)
+        return {"precision": self.cfg.precision, "kl_free": self.cfg.kl_free}
 
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to resume learning: modules, slow critic, optimisers and the update count."""
