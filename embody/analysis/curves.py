@@ -5,14 +5,10 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping, Sequence
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-
-from embody.analysis.bands import Band, band, draw  # noqa: E402
+from embody.analysis.bands import Band, band, draw
 
 # World-model losses by what they measure, matched in TensorBoard tags that contain "loss": the trainer logs
 # `train/rec_loss`, `train/reward_loss`, `train/kl_loss`; the `loss/reconstruction` style matches too.
@@ -51,7 +47,8 @@ def seed_band(series: Sequence[tuple[np.ndarray, np.ndarray]], n_grid: int = 200
 
 def plot_learning_curves(panels: Mapping[str, Mapping[str, tuple[str, Band]]]) -> Figure:
     """One panel per speed (e.g. 'walking 1.5 m/s'), each mapping a group to (colour, return curve)."""
-    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.6), squeeze=False)
+    fig = Figure(figsize=(5 * len(panels), 3.6))
+    axes = fig.subplots(1, len(panels), squeeze=False)
     for ax, (title, groups) in zip(axes[0], panels.items(), strict=True):
         for group, (colour, curve) in groups.items():
             draw(ax, curve, colour, f"{group} (n={curve.n})")
@@ -63,7 +60,8 @@ def plot_learning_curves(panels: Mapping[str, Mapping[str, tuple[str, Band]]]) -
 
 def plot_losses(losses: Mapping[str, Mapping[str, tuple[str, Band]]]) -> Figure:
     """One panel per loss tag, each mapping a group to (colour, loss curve over seeds)."""
-    fig, axes = plt.subplots(1, len(losses), figsize=(4.5 * len(losses), 3.4), squeeze=False)
+    fig = Figure(figsize=(4.5 * len(losses), 3.4))
+    axes = fig.subplots(1, len(losses), squeeze=False)
     for ax, (tag, groups) in zip(axes[0], losses.items(), strict=True):
         for group, (colour, curve) in groups.items():
             draw(ax, curve, colour, f"{group} (n={curve.n})")

@@ -11,12 +11,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import numpy as np
+from matplotlib.figure import Figure
 
 
 def recurrence_rate(states: np.ndarray, eps: float = 0.4, theiler: int = 20) -> float:
@@ -90,7 +86,8 @@ def plot_limit_cycles(panels: Mapping[str, Projection]) -> Figure:
     n = len(panels)
     cols = 2 if n > 2 else n
     rows = -(-n // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols + 1, 3.6 * rows), squeeze=False, layout="constrained")
+    fig = Figure(figsize=(4 * cols + 1, 3.6 * rows), layout="constrained")
+    axes = fig.subplots(rows, cols, squeeze=False)
     flat = list(axes.flat)
     scatter = None
     for i, (ax, (label, proj)) in enumerate(zip(flat, panels.items(), strict=False)):

@@ -4,13 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import imageio.v2 as imageio  # noqa: E402
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import imageio.v2 as imageio
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
 
 def evenly_spaced(n_total: int, n: int) -> np.ndarray:
@@ -18,7 +15,7 @@ def evenly_spaced(n_total: int, n: int) -> np.ndarray:
     return np.unique(np.linspace(0, n_total - 1, min(n, n_total)).round().astype(int))
 
 
-def _show(ax: plt.Axes, frame: np.ndarray) -> None:
+def _show(ax: Axes, frame: np.ndarray) -> None:
     ax.imshow(frame, cmap="gray" if frame.ndim == 2 else None, vmin=0, vmax=255)
     ax.set_xticks([])
     ax.set_yticks([])
@@ -27,7 +24,8 @@ def _show(ax: plt.Axes, frame: np.ndarray) -> None:
 def snapshot_strip(frames: np.ndarray, dt: float, n: int = 8, title: str = "") -> Figure:
     """A row of `n` frames evenly spaced over the episode, each labelled with its time."""
     idx = evenly_spaced(len(frames), n)
-    fig, axes = plt.subplots(1, len(idx), figsize=(1.6 * len(idx), 2.0), squeeze=False)
+    fig = Figure(figsize=(1.6 * len(idx), 2.0))
+    axes = fig.subplots(1, len(idx), squeeze=False)
     for ax, i in zip(axes[0], idx, strict=True):
         _show(ax, frames[i])
         ax.set_title(f"{i * dt:.2f} s", fontsize=8)
@@ -39,7 +37,8 @@ def snapshot_strip(frames: np.ndarray, dt: float, n: int = 8, title: str = "") -
 def openloop_strip(real: np.ndarray, imagined: np.ndarray, context: int, n: int = 10, title: str = "") -> Figure:
     """Real frames above the world model's frames; the first `context` frames were observed, the rest imagined."""
     idx = evenly_spaced(len(real), n)
-    fig, axes = plt.subplots(2, len(idx), figsize=(1.4 * len(idx), 3.2), squeeze=False)
+    fig = Figure(figsize=(1.4 * len(idx), 3.2))
+    axes = fig.subplots(2, len(idx), squeeze=False)
     for col, i in enumerate(idx):
         _show(axes[0][col], real[i])
         _show(axes[1][col], imagined[i])

@@ -8,15 +8,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-
-from embody.analysis.bands import Band, band, draw  # noqa: E402
-from embody.analysis.energy import mean_sd  # noqa: E402
+from embody.analysis.bands import Band, band, draw
+from embody.analysis.energy import mean_sd
 
 
 def progress_x(root: np.ndarray) -> np.ndarray:
@@ -48,7 +44,8 @@ def plot_slopes(bands: Mapping[tuple[str, float], Band], colours: Mapping[str, s
     `bands` maps (group, slope in deg) to a band, slope 0 being level ground; `colours` maps a group to its colour.
     """
     slopes = sorted({s for _, s in bands if s != 0}) or [0]
-    fig, axes = plt.subplots(1, len(slopes), figsize=(4.2 * len(slopes), 3.4), squeeze=False, sharey=True)
+    fig = Figure(figsize=(4.2 * len(slopes), 3.4))
+    axes = fig.subplots(1, len(slopes), squeeze=False, sharey=True)
     for ax, slope in zip(axes[0], slopes, strict=True):
         styles = [(slope, "-")] if slope == 0 else [(slope, "-"), (0, "--")]
         for group, colour in colours.items():

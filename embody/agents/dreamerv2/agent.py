@@ -9,7 +9,6 @@ from typing import Any
 import torch
 from tensordict import TensorDict
 from torch import Tensor, nn
-from torch._inductor.runtime.cache_dir_utils import default_cache_dir
 
 from embody.agents.base import Agent
 from embody.agents.dreamerv2.behavior import Behavior
@@ -24,12 +23,6 @@ from embody.agents.dreamerv2.world_model import (
     sample_onehot,
 )
 from embody.envs.keys import observation_key
-
-# Inductor's on-disk cache: a second process (or run) with the same shapes loads the compiled steps instead of
-# compiling them again. Kept out of /tmp so that it survives reboots; TORCHINDUCTOR_CACHE_DIR overrides it.
-# Importing torch (via torchrl) already wrote torch's /tmp default into the variable, so that value counts as unset.
-if os.environ.get("TORCHINDUCTOR_CACHE_DIR", default_cache_dir()) == default_cache_dir():
-    os.environ["TORCHINDUCTOR_CACHE_DIR"] = str(Path.home() / ".cache" / "embody" / "torchinductor")
 
 
 def num_actions(action_spec: Any) -> int:
@@ -194,6 +187,19 @@ class DreamerV2Agent(Agent):
         self.behavior.updates = int(state["updates"])
 
 
+def use_persistent_cache() -> None:
+    """Point Inductor's on-disk cache at ~/.cache/embody, so that a second process (or run) with the same shapes
+    loads the compiled steps instead of compiling them again, and the cache survives reboots.
+
+    Called only when compiling, so importing embody leaves the environment alone. TORCHINDUCTOR_CACHE_DIR set by
+    the user wins; torch writes its /tmp default into the variable once Inductor is imported, so that value
+    counts as unset."""
+    from torch._inductor.runtime.cache_dir_utils import default_cache_dir
+
+    if os.environ.get("TORCHINDUCTOR_CACHE_DIR", default_cache_dir()) == default_cache_dir():
+        os.environ["TORCHINDUCTOR_CACHE_DIR"] = str(Path.home() / ".cache" / "embody" / "torchinductor")
+
+
 def compile_steps(
     world_model: WorldModel, behavior: Behavior, device: torch.device, scope: str = "step"
 ) -> None:
@@ -206,6 +212,7 @@ def compile_steps(
     imagination step and the two loss tails, which compile in seconds but fuse less.
     On CUDA they run as CUDA graphs (``mode="reduce-overhead"``). Each instance attribute shadows its method,
     so the eager path is the same code."""
+    use_persistent_cache()
     mode = "reduce-overhead" if device.type == "cuda" else None
     if scope == "graph":
         targets = ((world_model, "sequence_loss"), (behavior, "rollout_loss"))

@@ -8,6 +8,7 @@ starts), ``reward`` (1,) received on arriving at step t, ``is_first`` (1,) and `
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal
 
 import torch
@@ -354,11 +355,23 @@ def resolve_precision(precision: str, device: torch.device) -> Literal["bf16", "
     AMX or AVX512-BF16), else fp32: on an AVX2-only CPU oneDNN's bf16 matmul ran ~600 × slower than fp32."""
     if precision != "auto":
         return "bf16" if precision == "bf16" else "fp32"
-    if device.type == "cuda":
-        native = torch.cuda.is_bf16_supported()
-    else:
-        native = torch.cpu._is_amx_tile_supported() or torch.cpu._is_avx512_bf16_supported()
+    native = torch.cuda.is_bf16_supported() if device.type == "cuda" else cpu_has_native_bf16()
     return "bf16" if native else "fp32"
+
+
+def cpu_has_native_bf16() -> bool:
+    """Whether this CPU multiplies bf16 in hardware (AMX tiles or AVX512-BF16).
+
+    torch answers through private functions; where a torch lacks them, the kernel's CPU flags answer, and
+    where neither can, the answer is no (fp32 is never the slow choice)."""
+    probes = [getattr(torch.cpu, name, None) for name in ("_is_amx_tile_supported", "_is_avx512_bf16_supported")]
+    if all(callable(probe) for probe in probes):
+        return any(probe() for probe in probes)
+    try:
+        flags = set(Path("/proc/cpuinfo").read_text().split())
+    except OSError:
+        return False
+    return bool(flags & {"amx_tile", "avx512_bf16"})
 
 
 def autocast(precision: str, device: torch.device) -> torch.autocast:
