@@ -21,11 +21,10 @@ import numpy as np
 import yaml
 
 from embody.errors import RunError
+from embody import rundir
 from embody.rundir import RunDir
 
 PAPER_PRESET = re.compile(r"(passive|torque)_(walk|run)(_state)?")
-RECIPE_FILE = "recipe.resolved.yaml"
-METRICS_FILE = "metrics.csv"
 
 
 def paper_model(recipe: dict[str, Any]) -> str | None:
@@ -165,7 +164,7 @@ class Run:
         from embody.recipe import load
         from embody.registry import registry
 
-        config = load(self.path / RECIPE_FILE).body
+        config = load(RunDir(self.path).recipe).body
         return tuple(registry().get("body", config.type).factory(config).build(mujoco.MjSpec()).angles)
 
     @cached_property
@@ -185,7 +184,7 @@ class Run:
     @cached_property
     def metrics(self) -> dict[str, np.ndarray]:
         """metrics.csv by column."""
-        return read_metrics(self.path / METRICS_FILE)
+        return read_metrics(RunDir(self.path).metrics)
 
     def episode_files(self) -> list[Path]:
         """Saved training episodes in order."""
@@ -206,35 +205,22 @@ class Run:
 
 def load_run(path: Path) -> Run:
     """Open a run directory; RunError when it lacks the resolved recipe or metrics.csv."""
-    for required in (RECIPE_FILE, METRICS_FILE):
-        if not (path / required).is_file():
-            raise RunError(f"{path} is not a run directory: no {required}")
+    run = RunDir(path)
+    for required in (run.recipe, run.metrics):
+        if not required.is_file():
+            raise RunError(f"{path} is not a run directory: no {required.name}")
     try:
-        recipe = yaml.safe_load((path / RECIPE_FILE).read_text(encoding="utf-8")) or {}
+        recipe = yaml.safe_load(run.recipe.read_text(encoding="utf-8")) or {}
     except yaml.YAMLError as exc:
-        raise RunError(f"{path / RECIPE_FILE}: not valid YAML ({str(exc).splitlines()[0]})") from exc
+        raise RunError(f"{run.recipe}: not valid YAML ({str(exc).splitlines()[0]})") from exc
     if not isinstance(recipe, dict):
-        raise RunError(f"{path / RECIPE_FILE}: expected a mapping")
+        raise RunError(f"{run.recipe}: expected a mapping")
     return Run(path, recipe)
 
 
 def find_runs(paths: Iterable[Path]) -> list[Run]:
     """Runs at the given paths; a folder of runs (e.g. `runs/passive_walk/`) stands for all runs inside it."""
-    runs = []
-    for path in paths:
-        path = Path(path)
-        if not path.is_dir():
-            raise RunError(f"{path}: no such directory")
-        if (path / RECIPE_FILE).exists():
-            runs.append(load_run(path))
-            continue
-        inner = sorted(p.parent for p in path.glob(f"*/{RECIPE_FILE}")) or sorted(
-            p.parent for p in path.glob(f"*/*/{RECIPE_FILE}")
-        )
-        if not inner:
-            raise RunError(f"{path} is not a run directory: no {RECIPE_FILE} in it or its subfolders")
-        runs.extend(load_run(p) for p in inner)
-    unique = list({run.path.resolve(): run for run in runs}.values())  # a run named twice counts once
-    for run in unique:
+    runs = [load_run(found.path) for found in rundir.find(list(paths))]  # rundir knows where runs are
+    for run in runs:
         _ = run.speed  # fail early, with the run's name, on a recipe we cannot classify
-    return unique
+    return runs
