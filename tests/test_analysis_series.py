@@ -40,3 +40,16 @@ def test_world_model_loss_tags_are_recognised_in_both_styles():
     assert world_model_loss("train/kl") is None  # the raw KL is not a loss
     assert world_model_loss("train/actor_loss") is None
     assert world_model_loss("episode/return") is None
+
+
+def test_run_curve_draws_the_returns_their_running_mean_and_the_evaluations():
+    from embody.analysis.curves import plot_run_curve
+
+    steps = np.arange(1.0, 13.0) * 100
+    returns = np.arange(12.0)  # the mean of the last 10 of 0..k is k - 4.5
+    fig = plot_run_curve("x/seed0", {"env_step": steps, "return": returns}, {"env_step": [600.0], "return": [7.0]})
+    episodes, mean, evals = fig.axes[0].get_lines()
+    np.testing.assert_array_equal(episodes.get_ydata(), returns)
+    np.testing.assert_array_equal(mean.get_xdata(), steps[9:])
+    np.testing.assert_allclose(mean.get_ydata(), [4.5, 5.5, 6.5])
+    assert list(evals.get_ydata()) == [7.0] and fig.axes[0].get_title() == "x/seed0"

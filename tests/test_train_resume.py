@@ -114,7 +114,7 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
     for key in ("observation", "action", "reward", "is_first", "is_terminal"):
         assert torch.equal(ref[key], old[key]), key
 
-    for name in ("recipe.resolved.yaml", "meta.json", "learning_curve.png", "eval.csv"):
+    for name in ("recipe.resolved.yaml", "meta.json", "eval.csv"):  # the curve is `embody run`'s
         assert (run_dir / name).exists(), name
     meta = json.loads((run_dir / "meta.json").read_text())
     assert [r["agent"] for r in meta["resumes"]] == [meta["agent"]]  # the resume recorded itself, once

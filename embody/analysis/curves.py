@@ -1,4 +1,4 @@
-"""Learning curves (return against env steps, mean ± sd over seeds) and world-model losses over training."""
+"""Learning curves (return against env steps: one run's, or mean ± sd over seeds) and world-model losses."""
 
 from __future__ import annotations
 
@@ -71,4 +71,22 @@ def plot_losses(losses: Mapping[str, Mapping[str, tuple[str, Band]]]) -> Figure:
         ax.set(title=tag, xlabel="step (as logged)")
         ax.legend(fontsize=7)
     fig.tight_layout()
+    return fig
+
+
+def plot_run_curve(title: str, metrics: Mapping[str, np.ndarray], evals: Mapping[str, np.ndarray]) -> Figure:
+    """One run's episode returns, their running mean and its greedy evaluations against env steps.
+
+    ``metrics`` and ``evals`` are metrics.csv and eval.csv by column (``evals`` may be empty)."""
+    steps, returns = metrics["env_step"], metrics["return"]
+    window = max(1, min(10, len(returns)))
+    fig = Figure(figsize=(7, 4), layout="tight")
+    ax = fig.subplots()
+    ax.plot(steps, returns, ".", alpha=0.35, label="episode return")
+    mean = np.convolve(returns, np.ones(window) / window, mode="valid")
+    ax.plot(steps[window - 1 :], mean, label=f"mean of last {window}")
+    if len(evals.get("return", ())):
+        ax.plot(evals["env_step"], evals["return"], "o-", label="greedy evaluation")
+    ax.set(xlabel="env step", ylabel="return", title=title)
+    ax.legend()
     return fig

@@ -11,9 +11,11 @@ import argparse
 import signal
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 
 from embody.commands.common import add_recipe_arguments, compose
 from embody.errors import UserError
+from embody.rundir import RunDir
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -82,8 +84,29 @@ def run(args: argparse.Namespace) -> int:
             summary = train(env_factory, recipe.agent, recipe.train, run_dir, device=device,
                             recipe_yaml=recipes.dump(recipe), force=args.force, progress=not args.no_progress)  # fmt: skip
     except KeyboardInterrupt:
+        write_learning_curve(run)
         print(f"\ninterrupted: checkpoint saved in {run_dir}; run the same command to resume")
         return 130
+    curve = write_learning_curve(run)
     print(f"{run_dir}: {summary['env_step']} env steps, {summary['episode']} episodes, "
           f"{summary['updates']} updates, {summary['steps_per_second']:.1f} steps/s")  # fmt: skip
+    if curve is not None:
+        print(f"learning curve: {curve}")
+    print(f"run directory: {run_dir} (next: embody eval {run_dir}; embody analyze {run_dir} -o report)")
     return 0
+
+
+def write_learning_curve(run: RunDir) -> Path | None:
+    """Draw the run's ``learning_curve.png`` from its metrics.csv and eval.csv; None before its first episode.
+
+    The command draws it, not the training loop: the plot is analysis of the run directory, a stage above
+    training, and the loop does not import upward."""
+    from embody.analysis.curves import plot_run_curve
+    from embody.analysis.rundata import read_metrics
+
+    metrics = read_metrics(run.metrics) if run.metrics.is_file() else {}
+    if not metrics:
+        return None
+    evals = read_metrics(run.eval_log) if run.eval_log.is_file() else {}
+    plot_run_curve(f"{run.path.parent.name}/{run.path.name}", metrics, evals).savefig(run.learning_curve, dpi=100)
+    return run.learning_curve

@@ -45,7 +45,7 @@ from embody.training.episode import Episode, play, run_episode
 from embody.training.replay import Replay
 from embody.training.schedule import Every, Ratio
 
-__all__ = ["TrainConfig", "make_agent", "plot_learning_curve", "train"]
+__all__ = ["TrainConfig", "make_agent", "train"]
 
 
 def make_agent(agent_config: Any, observation_spec: Any, action_spec: Any, device: str) -> Any:
@@ -227,13 +227,12 @@ class _Run:
         self.logs.writer.flush()
 
     def finish(self, complete: bool) -> dict[str, Any]:
-        """The one finish path: log a partial episode, checkpoint, close the logs, plot; ``DONE`` if complete."""
+        """The one finish path: log a partial episode, checkpoint, close the logs; ``DONE`` if complete."""
         if self.current is not None and self.current.length:
             self._end_episode()  # interrupted: its steps are in the replay and the counters, so it gets its row
         self._checkpoint()
         self.pbar.close()
         self.logs.close()
-        plot_learning_curve(self.run.path)
         elapsed = time.time() - self.start_time  # this segment's
         steps = self.counters["env_step"] - self.start_step
         summary = {**self.counters, "seconds": elapsed, "steps_per_second": steps / max(elapsed, 1e-9)}
@@ -333,37 +332,3 @@ def _yaml(agent_config: Any, train_config: TrainConfig) -> str:
     return yaml.safe_dump(
         {"agent": agent_config.model_dump(), "train": train_config.model_dump()}, sort_keys=False
     )
-
-
-def plot_learning_curve(run_dir: str | Path) -> Path | None:
-    """Write ``learning_curve.png``: episode returns (and their running mean, and eval returns) vs env step."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    run = RunDir(Path(run_dir))
-    rows = read_rows(run.metrics)
-    if not rows:
-        return None
-    steps = np.array([float(r["env_step"]) for r in rows])
-    rets = np.array([float(r["return"]) for r in rows])
-    window = max(1, min(10, len(rets)))
-    smooth = np.convolve(rets, np.ones(window) / window, mode="valid")
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(steps, rets, ".", alpha=0.35, label="episode return")
-    ax.plot(steps[window - 1 :], smooth, label=f"mean of last {window}")
-    evals = read_rows(run.eval_log)
-    if evals:
-        ax.plot(
-            [float(r["env_step"]) for r in evals], [float(r["return"]) for r in evals], "o-", label="eval"
-        )
-    ax.set_xlabel("env step")
-    ax.set_ylabel("return")
-    ax.set_title(run.path.parent.name + "/" + run.path.name)
-    ax.legend()
-    fig.tight_layout()
-    out = run.learning_curve
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
-    return out
