@@ -124,7 +124,7 @@ def top_ops(agent: DreamerV2Agent, batch: TensorDict, n: int) -> list[tuple[str,
 def parts(agent: DreamerV2Agent, batch: TensorDict, device: str, reps: int = 3) -> dict[str, float]:
     """Seconds of each part of an update run alone with its backward pass (median of ``reps``)."""
     wm, bh, cfg = agent.world_model, agent.behavior, agent.cfg
-    from embody.agents.dreamerv2.world_model import autocast
+    from embody.agents.dreamerv2.precision import autocast
 
     obs = batch[wm.obs_key]
     dev = torch.device(device)

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 import torch
 from dreamer_fixtures import agent, synthetic_replay
 
 from embody.agents.dreamerv2.heads import stacked_mlp
-from embody.agents.dreamerv2.world_model import mlp
+from embody.agents.dreamerv2.networks import mlp
 
 
 def _losses(pixels: bool, steps: int = 2, **over: object) -> list[dict[str, float]]:
@@ -100,10 +102,17 @@ def test_inductor_cache_goes_under_home_unless_the_user_set_one(tmp_path, user_d
     env = {k: v for k, v in os.environ.items() if k != "TORCHINDUCTOR_CACHE_DIR"} | {"HOME": str(tmp_path)}
     if user_dir:
         env["TORCHINDUCTOR_CACHE_DIR"] = str(tmp_path / user_dir)
+    # Importing the agent leaves torch's default alone; building a compiled agent moves the cache under HOME.
     code = (
+        "import sys; sys.path.insert(0, sys.argv[1])\n"
         "import torchrl, embody.agents.dreamerv2.agent\n"  # torchrl first: it sets torch's /tmp default
-        "from torch._inductor.runtime.cache_dir_utils import cache_dir\nprint(cache_dir())"
+        "from torch._inductor.runtime.cache_dir_utils import cache_dir\nprint(cache_dir())\n"
+        "from dreamer_fixtures import agent\nagent(False, compile=True)\nprint(cache_dir())"
     )
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    expected = tmp_path / (user_dir or ".cache/embody/torchinductor")
-    assert out.stdout.strip().splitlines()[-1] == str(expected)
+    tests = str(Path(__file__).parent)
+    out = subprocess.run([sys.executable, "-c", code, tests], env=env, capture_output=True, text=True, check=True)
+    at_import, compiled = out.stdout.strip().splitlines()[-2:]
+    from torch._inductor.runtime.cache_dir_utils import default_cache_dir
+
+    assert at_import == (str(tmp_path / user_dir) if user_dir else default_cache_dir())
+    assert compiled == str(tmp_path / (user_dir or ".cache/embody/torchinductor"))

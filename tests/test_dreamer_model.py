@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 import torch
 from dreamer_fixtures import agent, config, synthetic_replay
 
 from embody.agents.dreamerv2.behavior import lambda_return
+from embody.agents.dreamerv2.distributions import categorical_kl, kl_balance_loss
 from embody.agents.dreamerv2.normalize import MIN_VAR, RunningNorm
-from embody.agents.dreamerv2.world_model import categorical_kl, kl_balance_loss, resolve_precision
+from embody.agents.dreamerv2.precision import resolve_precision
 
 LOSSES = ["model_loss", "rec_loss", "reward_loss", "discount_loss", "kl_loss", "actor_loss", "critic_loss"]
 
@@ -216,6 +218,22 @@ def test_auto_precision_is_bf16_only_where_the_cpu_multiplies_bf16_natively(
     assert resolve_precision("bf16", torch.device("cpu")) == "bf16"
     assert resolve_precision("fp32", torch.device("cpu")) == "fp32"
 
+
+
+@pytest.mark.parametrize(("flags", "native"), [("fpu avx2 fma", False), ("avx2 avx512_bf16", True), ("amx_tile", True)])
+def test_without_torchs_private_probes_the_cpu_flags_decide(
+    flags: str, native: bool, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A torch without ``torch.cpu._is_*_supported`` falls back on the kernel's flags, not on an AttributeError."""
+    from embody.agents.dreamerv2 import precision
+
+    monkeypatch.delattr(torch.cpu, "_is_amx_tile_supported", raising=False)
+    cpuinfo = tmp_path / "cpuinfo"
+    cpuinfo.write_text(f"processor\t: 0\nflags\t\t: {flags}\n")
+    monkeypatch.setattr(precision, "CPUINFO", cpuinfo)
+    assert precision.cpu_has_native_bf16() is native
+    monkeypatch.setattr(precision, "CPUINFO", tmp_path / "absent")
+    assert precision.cpu_has_native_bf16() is False  # nothing to ask: fp32, never the slow choice
 
 def test_initialisation_is_glorot_uniform_with_zero_biases() -> None:
     ag = agent(True, seed=2)

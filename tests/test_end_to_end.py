@@ -17,7 +17,7 @@ import pytest
 import torch
 from conftest import PRESETS
 
-from embody.agents.dreamerv2.world_model import resolve_precision
+from embody.agents.dreamerv2.precision import resolve_precision
 from embody.cli import main
 from embody.recipe import load
 from embody.sim.simulation import Simulation

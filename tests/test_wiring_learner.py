@@ -21,7 +21,8 @@ from tensordict import TensorDict
 from torch import nn
 
 from embody.agents.dreamerv2.behavior import Behavior, lambda_return
-from embody.agents.dreamerv2.world_model import WorldModel, sample_onehot, sample_straight_through
+from embody.agents.dreamerv2.distributions import sample_onehot, sample_straight_through
+from embody.agents.dreamerv2.world_model import WorldModel
 from embody.envs.torchrl import make_env
 from embody.training.checkpoint import load_checkpoint, save_checkpoint
 from embody.training.episode import Episode, play

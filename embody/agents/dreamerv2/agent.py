@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
 from typing import Any
 
 import torch
@@ -12,16 +10,13 @@ from torch import Tensor, nn
 
 from embody.agents.base import Agent
 from embody.agents.dreamerv2.behavior import Behavior
+from embody.agents.dreamerv2.compile import compile_steps
 from embody.agents.dreamerv2.config import DreamerV2Config
+from embody.agents.dreamerv2.distributions import sample_onehot
 from embody.agents.dreamerv2.openloop import openloop
-from embody.agents.dreamerv2.world_model import (
-    State,
-    WorldModel,
-    autocast,
-    resolve_kl_free,
-    resolve_precision,
-    sample_onehot,
-)
+from embody.agents.dreamerv2.precision import autocast, resolve_precision
+from embody.agents.dreamerv2.rssm import State
+from embody.agents.dreamerv2.world_model import WorldModel, resolve_kl_free
 from embody.envs.keys import observation_key
 
 
@@ -185,42 +180,6 @@ class DreamerV2Agent(Agent):
         self.actor_opt.load_state_dict(state["actor_opt"])
         self.critic_opt.load_state_dict(state["critic_opt"])
         self.behavior.updates = int(state["updates"])
-
-
-def use_persistent_cache() -> None:
-    """Point Inductor's on-disk cache at ~/.cache/embody, so that a second process (or run) with the same shapes
-    loads the compiled steps instead of compiling them again, and the cache survives reboots.
-
-    Called only when compiling, so importing embody leaves the environment alone. TORCHINDUCTOR_CACHE_DIR set by
-    the user wins; torch writes its /tmp default into the variable once Inductor is imported, so that value
-    counts as unset."""
-    from torch._inductor.runtime.cache_dir_utils import default_cache_dir
-
-    if os.environ.get("TORCHINDUCTOR_CACHE_DIR", default_cache_dir()) == default_cache_dir():
-        os.environ["TORCHINDUCTOR_CACHE_DIR"] = str(Path.home() / ".cache" / "embody" / "torchinductor")
-
-
-def compile_steps(
-    world_model: WorldModel, behavior: Behavior, device: torch.device, scope: str = "step"
-) -> None:
-    """Replace parts of an update's forward pass with ``torch.compile``d versions.
-
-    ``scope="graph"``: the two halves whole, the world-model loss (encoder, all T filtering steps, heads) and
-    the behaviour loss (all H imagined steps, targets, λ-returns, critic). On a CPU the update is bound by
-    per-op dispatch and small elementwise kernels, and one graph fuses them across steps, forward and
-    backward; compiling takes minutes (cached on disk). ``scope="step"``: the RSSM observe step, the
-    imagination step and the two loss tails, which compile in seconds but fuse less.
-    On CUDA they run as CUDA graphs (``mode="reduce-overhead"``). Each instance attribute shadows its method,
-    so the eager path is the same code."""
-    use_persistent_cache()
-    mode = "reduce-overhead" if device.type == "cuda" else None
-    if scope == "graph":
-        targets = ((world_model, "sequence_loss"), (behavior, "rollout_loss"))
-    else:
-        targets = ((world_model.rssm, "observe_step"), (world_model, "objective"),
-                   (behavior, "imagine_step"), (behavior, "objective"))  # fmt: skip
-    for owner, name in targets:
-        object.__setattr__(owner, name, torch.compile(getattr(owner, name), mode=mode, dynamic=False))
 
 
 def make_dreamerv2(

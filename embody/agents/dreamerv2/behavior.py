@@ -10,15 +10,12 @@ import torch
 from torch import Tensor, nn
 
 from embody.agents.dreamerv2.config import DreamerV2Config
+from embody.agents.dreamerv2.distributions import sample_onehot, sample_straight_through
 from embody.agents.dreamerv2.heads import glorot_init, stacked_mlp
-from embody.agents.dreamerv2.world_model import (
-    State,
-    WorldModel,
-    autocast,
-    mlp,
-    sample_onehot,
-    sample_straight_through,
-)
+from embody.agents.dreamerv2.networks import mlp
+from embody.agents.dreamerv2.precision import autocast
+from embody.agents.dreamerv2.rssm import State
+from embody.agents.dreamerv2.world_model import WorldModel
 
 
 def lambda_return(reward: Tensor, next_value: Tensor, disc: Tensor, lam: float) -> Tensor:

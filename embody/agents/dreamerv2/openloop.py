@@ -6,7 +6,8 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor
 
-from embody.agents.dreamerv2.world_model import State, WorldModel
+from embody.agents.dreamerv2.rssm import State
+from embody.agents.dreamerv2.world_model import WorldModel
 
 
 @torch.no_grad()
