@@ -3,7 +3,7 @@
 For each preset, each of the 12 mirrored action pairs (an action and the one with the legs swapped) is
 alternated, each held for 0.05-0.5 s (a gait period of 0.1-1 s), for 10 s from the standing pose. Prints the
 best pairs by forward distance among those upright (pelvis at or above z0 = 0.7 m) at least 80 % of the time,
-with the actuator work.
+with the actuator work and the gait label (embody.check.open_loop does the work).
 Exits 1 if one of the paper's four presets has no such gait moving 2 m forward (the ablations are reported only).
 
     python benchmarks/open_loop_gait.py [PRESET ...] [--top 3]
@@ -12,53 +12,17 @@ Exits 1 if one of the paper's four presets has no such gait moving 2 m forward (
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
+from pathlib import Path
 
-from contact_survey import ALL_PRESETS, PAPER_PRESETS, simulation
-
+from embody.check.open_loop import Gait, mirrored_pairs, run_gait
+from embody.recipe import load
 from embody.sim.simulation import Simulation
 
+PRESETS = Path(__file__).resolve().parents[1] / "presets"
+PAPER_PRESETS = ["passive_walk", "passive_run", "torque_walk", "torque_run"]
+ALL_PRESETS = [*PAPER_PRESETS, *(f"ablations/{p.stem}" for p in sorted((PRESETS / "ablations").glob("*.yaml")))]
 HOLDS = [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]  # seconds each action of the pair is held
-DURATION = 10.0
-Z0 = 0.7
 UPRIGHT = 0.8
-
-
-@dataclass(frozen=True)
-class Gait:
-    """One open-loop gait and what it did in DURATION seconds."""
-
-    pair: tuple[int, int]
-    hold: float
-    distance: float  # forward [m]
-    upright: float  # fraction of control steps with the pelvis at or above Z0
-    energy_kj: float  # Σ|P|·dt over every actuator
-
-
-def mirrored_pairs(sim: Simulation) -> list[tuple[int, int]]:
-    """Each action with its mirror: every actuator's level i swapped for n-1-i (the legs exchange roles)."""
-    table = sim.composed.actions
-    index = {choice: k for k, choice in enumerate(table.choices)}
-    pairs = set()
-    for k, choice in enumerate(table.choices):
-        mirror = tuple(len(a.levels) - 1 - i for a, i in zip(table.actuators, choice, strict=True))
-        pairs.add(tuple(sorted((k, index[mirror]))))
-    return sorted(pairs)
-
-
-def run_gait(sim: Simulation, pair: tuple[int, int], hold: float) -> Gait:
-    """Alternate the pair from the standing pose (no reset noise)."""
-    sim.seed(0)
-    sim.reset()
-    steps_per_hold = round(hold / sim.control_dt)
-    x0 = float(sim.data.qpos[sim._x])
-    upright, energy = 0, 0.0
-    n = round(DURATION / sim.control_dt)
-    for t in range(n):
-        step = sim.step(pair[(t // steps_per_hold) % 2])
-        upright += step.diagnostics["root"][1] >= Z0
-        energy += float(step.diagnostics["work_abs"].sum())
-    return Gait(pair, hold, float(sim.data.qpos[sim._x]) - x0, upright / n, energy / 1000.0)
 
 
 def state_simulation(name: str, reset_noise: float | None = 0.0) -> Simulation:
@@ -67,7 +31,7 @@ def state_simulation(name: str, reset_noise: float | None = 0.0) -> Simulation:
     sets = ["control.terminate_on_fall=false"]
     if reset_noise is not None:
         sets.append(f"control.reset_noise={reset_noise}")
-    return simulation(name, sets)
+    return Simulation(load(PRESETS / f"{name}.yaml", ["observation.type=state", *sets]))
 
 
 def survey(name: str) -> list[Gait]:
@@ -94,7 +58,7 @@ def main() -> int:
         for g in shown:
             print(
                 f"  actions {g.pair[0]:2d}/{g.pair[1]:2d} held {g.hold:.2f} s: {g.distance:6.2f} m forward, "
-                f"upright {g.upright:4.0%}, energy {g.energy_kj:6.2f} kJ"
+                f"upright {g.upright:4.0%}, energy {g.energy_kj:6.2f} kJ, gait {g.label}"
             )
         # The bar is for the paper's bodies; an ablation that cannot walk open-loop is a finding, not a failure.
         if name in PAPER_PRESETS and (not upright or upright[0].distance < 2.0):

@@ -1,7 +1,7 @@
 """Evaluate a trained run: its final policy, trained on level ground, on each slope (the paper's Fig. 8).
 
 Writes RUN_DIR/eval/: slope{angle:+g}/ep{n:03d}.npz trajectories, summary.csv (slope, episode, distance,
-energy_kj, positive_work_kj, return), frames for the snapshot strip, the world model's open-loop predictions,
+energy_kj, positive_work_kj, return, and the gait metrics and label of `embody.analysis.gait`), frames for the snapshot strip, the world model's open-loop predictions,
 and with `video` an mp4 per slope.
 """
 
@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from embody.analysis.gait import episode_gait
 from embody.analysis.summary import episode_summary
 from embody.envs.keys import observation_key
 from embody.envs.torchrl import make_env
@@ -75,7 +76,8 @@ def evaluate(
             ep, frames = _episode(env, agent, obs_key, every)
             arrays = ep.arrays(env.control_dt)
             np.savez_compressed(folder / f"ep{n:03d}.npz", **arrays)
-            rows.append({"slope": angle, "episode": n, **episode_summary(arrays)})
+            metrics = episode_gait(arrays, env.control_dt)
+            rows.append({"slope": angle, "episode": n, **episode_summary(arrays), **(metrics.row() if metrics else {})})
             if video and n == 0:
                 write_video(np.stack(frames), run.slope_video(angle), fps=round(1 / env.control_dt), scale=1)
             if angle == 0 and n == 0:

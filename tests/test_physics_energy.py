@@ -6,7 +6,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from contact_survey import simulation
+from presets_sim import simulation
 
 from embody.analysis.energy import damping_share
 

@@ -8,14 +8,10 @@ human data (the planar biped's foot angle, ankle + toe joint, stands for the hum
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import numpy as np
+from matplotlib.figure import Figure
 
 # The paper's gait-cycle periods (s) of the passive model, keyed by target speed (m/s); humans: 0.9 and 0.7 s.
 PAPER_PERIOD_S: dict[float, float] = {1.5: 0.37, 2.5: 0.29}
@@ -66,6 +62,114 @@ def stance_phases(contact: np.ndarray, dt: float, max_gap: int = 1) -> list[tupl
     edges = np.diff(np.concatenate([[0], closed, [0]]))
     starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
     return [(float(s * dt), float((e - s) * dt)) for s, e in zip(starts, ends, strict=True)]
+
+
+UPRIGHT_Z = 0.7  # [m] pelvis above the ground: the paper's z0, below which r_h counts a fall
+FALL, HOP, SHUFFLE, STAND, WALK, RUN = "fall", "hop", "shuffle", "stand", "walk", "run"
+LABEL_RULE = (
+    "fall: pelvis at or above 0.7 m in under half the steps; "
+    "stand: fewer than 2 strikes and under 1 m moved, shuffle if it moved further (the feet slide); "
+    "hop: one foot makes under 30 % of the strikes, or under 80 % of consecutive strikes switch feet; "
+    "shuffle: strides shorter than 0.15 m; "
+    "run: no foot loaded in at least 5 % of the time and a mean duty factor under 0.5; walk otherwise"
+)
+
+
+@dataclass(frozen=True)
+class GaitMetrics:
+    """An episode's gait, from the per-substep record of each control step (see `gait_metrics`)."""
+
+    strikes_r: int
+    strikes_l: int
+    stance_r: float  # share of the episode the foot is loaded
+    stance_l: float
+    duty_r: float  # mean share of each of the foot's strides (strike to strike) that it is loaded
+    duty_l: float
+    flight: float  # share of the episode with no foot loaded
+    alternation: float  # share of consecutive strikes that switch feet (in different control steps)
+    strike_share: float  # the less-striking foot's share of all strikes
+    stride_m: float  # forward distance per stride of the more-striking foot, first to last strike
+    peak_grf_median: float  # per stride: peak of the 10 ms moving average of the vertical force [body weights]
+    peak_grf_p99: float
+    cadence: float  # strikes of both feet per minute
+    upright: float  # share of steps with the pelvis at or above UPRIGHT_Z
+    label: str
+
+    def row(self) -> dict[str, float | str]:
+        """The metrics as `gait_`-prefixed columns of a summary row."""
+        return {f"gait_{k}": v for k, v in asdict(self).items()}
+
+
+def _duty(load: np.ndarray, strikes: np.ndarray) -> float:
+    strides = [load[s:e].mean() for s, e in zip(strikes[:-1], strikes[1:], strict=True)]
+    return float(np.mean(strides)) if strides else float("nan")
+
+
+def alternation(strikes_r: np.ndarray, strikes_l: np.ndarray) -> float:
+    """Share of consecutive strike events (in time order) where one foot lands and then the other.
+
+    Both feet landing in one control step is one event that alternates with nothing, as in a bound."""
+    steps = np.union1d(strikes_r, strikes_l)
+    feet = [(int(s in strikes_r), int(s in strikes_l)) for s in steps]
+    pairs = list(zip(feet[:-1], feet[1:], strict=True))
+    if not pairs:
+        return float("nan")
+    return sum(sum(a) == sum(b) == 1 and a != b for a, b in pairs) / len(pairs)
+
+
+def label(m: GaitMetrics, distance: float) -> str:
+    """The gait's name by LABEL_RULE."""
+    if m.upright < 0.5:
+        return FALL
+    if m.strikes_r + m.strikes_l < 2:
+        return SHUFFLE if distance >= 1.0 else STAND
+    if m.strike_share < 0.3 or not m.alternation >= 0.8:
+        return HOP
+    if m.stride_m < 0.15:
+        return SHUFFLE
+    if m.flight >= 0.05 and np.nanmean([m.duty_r, m.duty_l]) < 0.5:
+        return RUN
+    return WALK
+
+
+def gait_metrics(foot_load: np.ndarray, flight: np.ndarray, grf: np.ndarray, root: np.ndarray, dt: float) -> GaitMetrics:
+    """Gait of one episode from its per-step record: `foot_load` (T, 2) each foot's loaded share of the step's
+    substeps, `flight` (T,) or (T, 1) the share with no foot loaded, `grf` (T, 3) the vertical ground force's
+    mean, peak and peak 10 ms moving average over the step [body weights], `root` (T, 3) pelvis x, height, ẋ.
+
+    A strike is a foot loaded in a step after a step without load (a one-step lift inside a stance is no strike).
+    """
+    strikes = [foot_strikes(foot_load[:, k] > 0) for k in range(2)]
+    n_r, n_l = len(strikes[0]), len(strikes[1])
+    total = n_r + n_l
+    main = strikes[0] if n_r >= n_l else strikes[1]
+    distance = float(root[-1, 0] - root[0, 0]) if len(root) else 0.0
+    peaks = [grf[s:e, 2].max() for s, e in zip(main[:-1], main[1:], strict=True)]
+    metrics = GaitMetrics(
+        strikes_r=n_r,
+        strikes_l=n_l,
+        stance_r=float(foot_load[:, 0].mean()),
+        stance_l=float(foot_load[:, 1].mean()),
+        duty_r=_duty(foot_load[:, 0], strikes[0]),
+        duty_l=_duty(foot_load[:, 1], strikes[1]),
+        flight=float(np.mean(flight)),
+        alternation=alternation(strikes[0], strikes[1]),
+        strike_share=min(n_r, n_l) / total if total else float("nan"),
+        stride_m=float(root[main[-1], 0] - root[main[0], 0]) / (len(main) - 1) if len(main) > 1 else float("nan"),
+        peak_grf_median=float(np.median(peaks)) if peaks else float("nan"),
+        peak_grf_p99=float(np.percentile(peaks, 99)) if peaks else float("nan"),
+        cadence=total / (len(foot_load) * dt) * 60.0,
+        upright=float((root[:, 1] >= UPRIGHT_Z).mean()) if len(root) else float("nan"),
+        label="",
+    )
+    return GaitMetrics(**{**asdict(metrics), "label": label(metrics, distance)})
+
+
+def episode_gait(episode: Mapping[str, np.ndarray], dt: float) -> GaitMetrics | None:
+    """The episode's gait metrics; None for an episode recorded without the per-substep gait record."""
+    if not {"foot_load", "flight", "grf", "root"} <= episode.keys():
+        return None
+    return gait_metrics(episode["foot_load"], episode["flight"], episode["grf"], episode["root"], dt)
 
 
 def normalise_cycle(signal: np.ndarray, start: int, end: int, n_points: int = CYCLE_POINTS) -> np.ndarray:
@@ -119,7 +223,8 @@ def plot_gait(
     """
     names = list(profiles) or list(human or {})
     ratios = [1.4] + [1] * len(names)
-    fig, axes = plt.subplots(1, 1 + len(names), figsize=(3.5 * len(ratios), 3.2), gridspec_kw={"width_ratios": ratios})
+    fig = Figure(figsize=(3.5 * len(ratios), 3.2))
+    axes = fig.subplots(1, 1 + len(names), gridspec_kw={"width_ratios": ratios})
     axes = np.atleast_1d(axes)
     t_end = contacts.shape[0] * dt
     t_start = max(0.0, t_end - window_s)

@@ -11,17 +11,13 @@ import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-
-from embody.analysis import curves, energy, gait, human, limit_cycles, media, slopes, style  # noqa: E402
-from embody.analysis.bands import Band  # noqa: E402
-from embody.analysis.rundata import Run, find_runs, load_npz, read_losses  # noqa: E402
-from embody.rundir import RunDir  # noqa: E402
+from embody.analysis import curves, energy, gait, human, limit_cycles, media, slopes, style
+from embody.analysis.bands import Band
+from embody.analysis.rundata import Run, find_runs, load_npz, read_losses
+from embody.rundir import RunDir
 
 FINAL_EPISODES = 3  # episodes at each end of training for the recurrence rate and the metrics.csv energy
 UMAP_EPISODES = 12  # saved episodes per UMAP panel, evenly spread over training
@@ -60,7 +56,6 @@ class _Report:
 
     def save(self, fig: Figure, name: str, caption: str) -> None:
         fig.savefig(self.out / name, dpi=100)
-        plt.close(fig)
         self.md.append(f"![{caption}]({name})\n\n*{caption}*\n")
 
     def section(self, title: str, *paragraphs: str) -> None:
@@ -226,6 +221,32 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
         rep.md.append("Human reference curves used:\n\n" + _table(["group", "gait", "joint", "source"], ref_rows))
 
 
+def _gait_labels(rep: _Report, groups: dict[str, list[Run]]) -> None:
+    rep.section(
+        "Gait labels",
+        "From the per-substep ground record of each level-ground eval episode. Rule: " + gait.LABEL_RULE + ". "
+        "A hop or a shuffle is not a walking result, whatever its return.",
+    )
+    rows = []
+    for name, runs in groups.items():
+        for run in runs:
+            eps = [load_npz(f) for f in run.eval_slopes().get(0, [])]
+            metrics = [m for ep in eps if (m := gait.episode_gait(ep, run.episode_dt(ep))) is not None]
+            if not metrics:
+                rep.missing.append(f"{name}: {run.path.name} has no level-ground eval episode with a gait record")
+                continue
+            labels = [m.label for m in metrics]
+            rows.append([name, run.path.name, max(set(labels), key=labels.count), f"{len(metrics)}",
+                         _pm([m.strikes_r for m in metrics], ".0f"), _pm([m.strikes_l for m in metrics], ".0f"),
+                         _pm([m.alternation for m in metrics]), _pm([m.flight for m in metrics]),
+                         _pm([m.stride_m for m in metrics]), _pm([m.peak_grf_median for m in metrics]),
+                         _pm([m.upright for m in metrics])])  # fmt: skip
+    if rows:
+        headers = ["group", "run", "gait", "episodes", "strikes R", "strikes L", "alternation", "flight",
+                   "stride (m)", "peak vGRF per stride (BW, median)", "upright"]  # fmt: skip
+        rep.md.append(_table(headers, rows))
+
+
 def _run_energy(run: Run) -> tuple[energy.EpisodeEnergy, str] | None:
     """A run's energy and its source: mean over level-ground eval episodes, else its last training episodes."""
     eps = [e for e in map(load_npz, run.eval_slopes().get(0, [])) if {"work_abs", "work_pos"} <= e.keys()]
@@ -381,6 +402,7 @@ def write_report(run_dirs: Sequence[str | Path], out_dir: str | Path, human_refe
     _limit_cycles(rep, groups)
     _snapshots(rep, groups)
     _gait(rep, groups, human_reference)
+    _gait_labels(rep, groups)
     _energy(rep, groups)
     _slopes(rep, groups)
     _world_model(rep, groups)

@@ -187,7 +187,9 @@ class PlanarBiped(Body):
         ankle = tibia.add_body(name=f"ankle_{side}", pos=[0, 0, -c.tibia.length])
         _inertial(ankle, c.ankle, [c.ankle.length / 2, 0, 0])
         self._joint(ankle, f"ankle_{side}", "ankle", FLEX)
-        self._capsule(ankle, f"ankle_{side}", [-c.heel, 0, 0], [c.ankle.length, 0, 0], color)
+        # Ends one radius short of the toe joint, so the ball of the foot is the toe's end sphere alone (two
+        # coincident spheres would be two contacts at one point).
+        self._capsule(ankle, f"ankle_{side}", [-c.heel, 0, 0], [c.ankle.length - c.radius, 0, 0], color)
 
         toe = ankle.add_body(name=f"toe_{side}", pos=[c.ankle.length, 0, 0])
         _inertial(toe, c.toe, [c.toe.length / 2, 0, 0])

@@ -43,10 +43,13 @@ class Composed:
             hook(self.model, data)
 
 
-def _scene(spec: mujoco.MjSpec, physics_dt: float) -> None:
+def scene(spec: mujoco.MjSpec, physics_dt: float) -> None:
     spec.compiler.degree = False  # every angle in the code is in radians
     spec.option.timestep = physics_dt
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # The exact constraint diagonal: a contact's impedance then uses the true effective mass at the contact,
+    # not MuJoCo's qpos0 estimate, which high-armature rotors skew.
+    spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_DIAGEXACT
     spec.visual.quality.offsamples = 0  # ~5x faster small offscreen frames, no visible loss at 64x64
     spec.visual.global_.offwidth = 640
     spec.visual.global_.offheight = 480
@@ -135,7 +138,8 @@ def _build_components(recipe: BaseModel, spec: mujoco.MjSpec) -> _Parts:
     body = reg.get("body", recipe.body.type).factory(recipe.body)
     parts = body.build(spec)
     terrain = reg.get("terrain", recipe.terrain.type).factory(recipe.terrain)
-    terrain.build(spec)
+    with _as_recipe_error("terrain", recipe.terrain, recipe.body.type):
+        terrain.build(spec)
     ctx = BuildContext(spec, parts.mounts)
     actuators = []
     for name, cfg in recipe.actuators.items():
@@ -176,7 +180,7 @@ def build(recipe: BaseModel) -> Composed:
     """Build and compile the recipe's model; components see it at the standing pose before the final compile."""
     spec = mujoco.MjSpec()
     spec.modelname = recipe.name
-    _scene(spec, recipe.control.physics_dt)
+    scene(spec, recipe.control.physics_dt)
     built = _build_components(recipe, spec)
     _camera(spec, recipe.camera, built.parts.standing_height)
     model = _compile(spec)

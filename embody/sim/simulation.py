@@ -16,8 +16,10 @@ from embody.components import SIDES
 from embody.errors import PhysicsError
 from embody.rewards.base import StepState, weighted_sum
 from embody.sim.compose import CAMERA, RIG, Composed, build
-from embody.sim.contacts import ground_contacts
+from embody.sim.contacts import body_weight, ground_contacts, vertical_forces
 
+LOADED = 0.01  # a foot carrying more than this share of the body weight is loaded
+FORCE_WINDOW_S = 0.01  # the moving average of the vertical ground force, as force plates are filtered
 LUMA = np.array([0.299, 0.587, 0.114], dtype=np.float32)  # ITU-R BT.601
 BADNESS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
@@ -65,6 +67,13 @@ class Simulation:
         self._ground = m.geom(self.composed.terrain.ground).id
         self._rig = m.body_mocapid[m.body(RIG).id]
         self._feet = {s: np.array([m.geom(g).id for g in parts.feet[s]]) for s in SIDES}
+        self._side_of_geom = np.full(m.ngeom, -1)
+        for i, side in enumerate(SIDES):
+            self._side_of_geom[self._feet[side]] = i
+        self._weight = body_weight(m)
+        self._window = np.zeros(max(1, round(FORCE_WINDOW_S / m.opt.timestep)))  # last substeps' force [BW]
+        self._loads = np.zeros((self.substeps, len(SIDES)))  # per substep, reused [BW]
+        self._force = np.zeros((self.substeps, 2))  # summed vertical force and its moving average [BW]
         self._renderer = None
         self._video: dict[tuple[int, int], mujoco.Renderer] = {}
         obs = recipe.observation
@@ -91,7 +100,7 @@ class Simulation:
         n_angles = len(SIDES) * len(self.parts.angles)
         return {"joint_angles": self._angles.size, "angles": n_angles, "root": 3,
                 "work_abs": self.model.nu, "work_pos": self.model.nu, "damping_work": 2,
-                "contacts": len(SIDES)}  # fmt: skip
+                "contacts": len(SIDES), "foot_load": len(SIDES), "flight": 1, "grf": 3}  # fmt: skip
 
     def seed(self, seed: int | None) -> None:
         """Seed the reset noise."""
@@ -107,6 +116,7 @@ class Simulation:
         for component in self.composed.components:
             component.on_reset(m, d)
         mujoco.mj_forward(m, d)
+        self._window[:] = 0.0
         self.t = 0
         return self._observe()
 
@@ -126,6 +136,7 @@ class Simulation:
             # actuator_force/velocity come from the same forward pass, so F·v is the power of that substep.
             np.multiply(d.actuator_force, d.actuator_velocity, out=power[i])
             damped[i, 1] = np.dot(m.tendon_damping, np.square(d.ten_velocity)) if m.ntendon else 0.0
+            self._ground_load(i)
         dt = m.opt.timestep
         work_abs, work_pos = np.abs(power).sum(0) * dt, np.maximum(power, 0.0).sum(0) * dt
         self.t += 1
@@ -143,6 +154,7 @@ class Simulation:
             "work_pos": work_pos,
             "damping_work": damped.sum(0) * dt,  # [J] dissipated this step: joint and piston dampers, wires
             "contacts": self._contacts(),
+            **self._gait(),
         }
         return Step(
             observation=self._observe(),
@@ -174,6 +186,26 @@ class Simulation:
             raise PhysicsError(
                 f"physics diverged at control step {self.t} of the episode (t = {d.time:.3f} s): {what}"
             )
+
+    def _ground_load(self, i: int) -> None:
+        """Record substep `i`'s vertical ground force on each foot and on the body, in body weights."""
+        feet, total = vertical_forces(self.model, self.data, self._ground, self._side_of_geom, len(SIDES))
+        self._loads[i] = feet / self._weight
+        window = self._window
+        window[:-1] = window[1:]
+        window[-1] = total / self._weight
+        self._force[i] = window[-1], window.mean()
+
+    def _gait(self) -> dict[str, np.ndarray]:
+        """The step's gait record from its substeps: each foot's loaded share, the share with no foot loaded, and
+        the summed vertical ground force's mean, peak and peak of its 10 ms moving average [body weights]."""
+        loaded = self._loads > LOADED
+        force = self._force
+        return {
+            "foot_load": loaded.mean(0),
+            "flight": np.array([(~loaded.any(1)).mean()]),
+            "grf": np.array([force[:, 0].mean(), force[:, 0].max(), force[:, 1].max()]),
+        }
 
     def _contacts(self) -> np.ndarray:
         _, others = ground_contacts(self.data, self._ground)

@@ -2,50 +2,42 @@
 
 A negative angle descends as x grows; 0 is level ground.
 
-The slope also owns the contact model: a ground of absolute stiffness k [N/m] and damping c [N·s/m], the same
-for every body, integrated implicitly. Each ground contact pushes f = max(0, k·p + c·ṗ') along its normal, with p
-the depth at the start of the substep and ṗ' the sinking rate at its end, solved jointly with the whole body's
-dynamics (backward Euler in the damper), so an 83 g toe and a 22.83 kg·m² servo leg meet the same ground. The
-step is stable for every mass while k·h < 2·c (h the timestep; k·h/c = 0.625 at the default 0.5 ms).
-
-MuJoCo's soft contact solves J·a + R·f = a_ref. Writing the law above in that form gives R = 1/(c·h) and
-a_ref = k·p/(c·h) - v/h (h the timestep, v the normal velocity): both fixed numbers, independent of the body.
-MuJoCo sets R = (1-d)/d times the contact's diagonal inverse weight, which is the touching body's inverse weight at
-qpos0 (`body_invweight0`, w), and a_ref = -B·v - K·d·r with B = -solref[1]/d and K = -solref[0]/d² for a
-constant impedance d. So each geom that can touch the ground gets d = x/(1+x) with x = w·c·h, and
-solref = (-k·d/(c·h), -d/h). A static load F sinks every body F/k (the test measures it). The geoms get priority
-over the ground, so these values and the ground's friction decide every ground contact.
+The slope also owns the contact law, MuJoCo's own soft contact with a positive `solref`: every ground contact
+follows a spring-damper of time constant `timeconst` and damping ratio `dampratio` in acceleration space, so the
+ground is critically damped (or more) for whatever touches it, a 83 g toe or a 6.4 kg robot on 22.83 kg·m²
+rotors alike. An impedance close to 1 (`solimp`) makes the solver meet that reference almost exactly, so
+neither the body's mass nor how many contacts share a foot changes it. The ground geom has priority, so its
+values and friction decide every ground contact. docs/physics.md has the drop figures behind the defaults.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
 import mujoco
 from pydantic import Field
 
 from embody.components import ComponentConfig, Terrain
 
-STIFFNESS = 1e6  # [N/m]: a static load of 20 body weights on one toe sinks 1.2 mm (docs/physics.md)
-DAMPING = 800.0  # [N·s/m]: chosen by the screening in docs/physics.md
+TIMECONST = 0.0015  # [s]: 3 physics steps of 0.5 ms (docs/physics.md)
+DAMPRATIO = 2.0  # over-damped: a rigid drop comes back at about 0.05 of its touchdown speed
+SOLIMP = (0.95, 0.99, 0.001)  # impedance 0.95 at first touch, 0.99 from 1 mm deep
 
 
 class SlopeConfig(ComponentConfig):
-    """Slope angle in degrees (negative descends) and the ground's sliding friction."""
+    """Slope angle in degrees (negative descends), the ground's sliding friction and its contact law."""
 
     type: Literal["slope"] = "slope"
     angle: float = Field(0.0, ge=-30, le=30, description="[deg], negative descends")
     friction: float = Field(1.0, gt=0, le=10)
-    stiffness: float = Field(
-        STIFFNESS, gt=0, le=1e8, description="ground contact stiffness [N/m], every body"
+    timeconst: float = Field(
+        TIMECONST, gt=0, le=0.1, description="[s] the ground's time constant, at least 2 physics steps"
     )
-    damping: float = Field(
-        DAMPING,
-        gt=0,
-        le=1e6,
-        description="ground contact damping [N·s/m], on the end-of-substep sinking rate",
-    )
+    dampratio: float = Field(DAMPRATIO, ge=0.5, le=10, description="the ground's damping ratio; 1 is critical")
+    solimp: tuple[
+        Annotated[float, Field(ge=0.5, lt=1)], Annotated[float, Field(ge=0.5, lt=1)], Annotated[float, Field(gt=0, le=0.1)]
+    ] = Field(SOLIMP, description="MuJoCo's impedance at first touch, from `width` [m] deep, and that width")
 
 
 class Slope(Terrain):
@@ -65,40 +57,28 @@ class Slope(Terrain):
         return (-math.sin(a), 0.0, math.cos(a))
 
     def build(self, spec: mujoco.MjSpec) -> None:
-        """Add the ground plane to the worldbody."""
-        half = (
-            -math.radians(self.config.angle) / 2
-        )  # rotating the normal by -angle about y gives z = tan(angle)·x
+        """Add the ground plane, with the contact law, to the worldbody."""
+        c = self.config
+        if c.timeconst < 2 * spec.option.timestep:
+            raise ValueError(
+                f"timeconst: {c.timeconst:g} s is shorter than 2 physics steps ({spec.option.timestep:g} s each); "
+                f"use at least {2 * spec.option.timestep:g}"
+            )
+        half = -math.radians(c.angle) / 2  # rotating the normal by -angle about y gives z = tan(angle)·x
         spec.worldbody.add_geom(
             name="ground",
             type=mujoco.mjtGeom.mjGEOM_PLANE,
             size=[0, 0, 0.05],
             quat=[math.cos(half), 0, math.sin(half), 0],
-            friction=[self.config.friction, 0.005, 0.0001],
+            friction=[c.friction, 0.005, 0.0001],
             contype=1,
             conaffinity=1,
             material="grid",
+            priority=1,
+            condim=3,
+            solref=[c.timeconst, c.dampratio],
+            solimp=[*c.solimp, 0.5, 2.0],
         )
-
-    def after_compile(self, spec: mujoco.MjSpec, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        """Give every geom that can touch the ground the absolute contact law (see the module docstring)."""
-        c = self.config
-        ground = model.geom("ground").id
-        ch = c.damping * model.opt.timestep  # [kg]: the damper's share of the contact's effective mass
-        for g in range(model.ngeom):
-            if g == ground or not (
-                model.geom_contype[g] & model.geom_conaffinity[ground]
-                or model.geom_conaffinity[g] & model.geom_contype[ground]
-            ):
-                continue
-            x = float(model.body_invweight0[model.geom_bodyid[g], 0]) * ch  # translational w [1/kg] times c·h
-            d = x / (1.0 + x)  # makes R = (1-d)/d·w equal 1/(c·h), whatever the body's w
-            geom = spec.geom(model.geom(g).name)
-            geom.priority = 1
-            geom.condim = 3
-            geom.friction = [c.friction, 0.005, 0.0001]
-            geom.solimp = [d, d, 0.001, 0.5, 2.0]  # constant impedance
-            geom.solref = [-c.stiffness * d / ch, -d / model.opt.timestep]
 
 
 def make_slope(config: SlopeConfig) -> Slope:

@@ -1,0 +1,1 @@
+"""Physics acceptance checks that run on any recipe: a rigid drop and random-action episodes (`embody check`)."""
