@@ -17,6 +17,10 @@ steps, heads and losses, optimiser steps), measured by timing each part alone wi
 compiled update is two whole graphs, so its parts cannot be timed apart). ``--profile N`` adds the N
 operators that take the most time in an unfused update, so the next bottleneck has a name.
 
+By default it times the precision that ``precision: auto`` picks on this machine (bf16 where the CPU or GPU
+multiplies bf16 natively, else fp32) and says so when bf16 would be emulated; ``--precision bf16,fp32`` times
+both (bf16 rows take hours on a CPU that emulates it).
+
     python benchmarks/learner_throughput.py --threads 2                       # 64×64 pixels: tiny, dmc, paper
     python benchmarks/learner_throughput.py --obs state --sizes tiny --threads 1  # the state-observation agent
 """
@@ -35,6 +39,7 @@ from torch.utils.flop_counter import FlopCounterMode
 from torchrl.data import Composite, OneHot, Unbounded, UnboundedDiscrete
 
 from embody.agents.dreamerv2 import DreamerV2Agent, DreamerV2Config
+from embody.agents.dreamerv2.precision import resolve_precision
 
 ACTIONS, STATE_DIM = 24, 20
 VARIANTS = {"unfused": {"compile": False, "fused_heads": False}, "eager": {"compile": False},
@@ -186,7 +191,7 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--obs", choices=["pixels", "state"], default="pixels")
     p.add_argument("--sizes", default="tiny,dmc,paper")
-    p.add_argument("--precision", default="bf16,fp32", help="comma list of bf16 and/or fp32")
+    p.add_argument("--precision", default="auto", help="auto (what the agent would pick here), or a comma list of bf16 and/or fp32")
     p.add_argument("--iters", type=int, default=5, help="timed updates per variant (median reported)")
     p.add_argument("--threads", type=int, default=2, help="torch threads (0 = torch's default)")
     p.add_argument("--device", default="cpu")
@@ -205,15 +210,22 @@ def main() -> int:
     print(
         f"torch {torch.__version__}, {torch.get_num_threads()} threads, device {args.device}, obs {args.obs}"
     )
-    f32, b16 = matmul_flops(torch.float32), matmul_flops(torch.bfloat16)
-    print(f"matmul 2048²: fp32 {f32 / 1e9:.0f} GFLOP/s, bf16 {b16 / 1e9:.0f} GFLOP/s")
+    auto = resolve_precision("auto", torch.device(args.device))
+    native = "bf16 is native here" if auto == "bf16" else "bf16 is emulated here (no native bf16 matmul)"
+    print(f"precision auto -> {auto}: {native}")
+    precisions = [auto] if args.precision == "auto" else args.precision.split(",")
+    if unknown := set(precisions) - {"bf16", "fp32"}:
+        p.error(f"unknown precisions {sorted(unknown)}; valid: auto, or bf16 and/or fp32")
+    dtypes = {"fp32": torch.float32, "bf16": torch.bfloat16}
+    peak = {prec: matmul_flops(dtypes[prec]) for prec in precisions}  # only the precisions timed: emulated is slow
+    print("matmul 2048²: " + ", ".join(f"{prec} {rate / 1e9:.0f} GFLOP/s" for prec, rate in peak.items()))
     shown = variants[-1]  # the speed-up column's variant
     print(f"{'size':>6} {'prec':>5} " + " ".join(f"{v + ' s':>10}" for v in variants)
-          + f" {'speed-up':>8} {'GFLOP/upd':>9} {'GFLOP/s':>8} {'% bf16 mm':>9} {'compile s':>9}  parts of an eager update")  # fmt: skip
-    print(f"(speed-up, FLOP/s and compile time are those of '{shown}' against 'unfused')")
+          + f" {'speed-up':>8} {'GFLOP/upd':>9} {'GFLOP/s':>8} {'% of mm':>9} {'compile s':>9}  parts of an eager update")  # fmt: skip
+    print(f"(speed-up, FLOP/s and compile time are those of '{shown}' against 'unfused'; % of its precision's matmul)")
     best: dict[tuple[str, str], float] = {}
     for size in args.sizes.split(","):
-        for prec in args.precision.split(","):
+        for prec in precisions:
             r = bench(args.obs, size, prec, args.iters, args.device, variants, args.profile)
             med = {k: statistics.median(v) for k, v in r["times"].items()}
             rate = r["flops"] / med[shown]
@@ -222,7 +234,7 @@ def main() -> int:
             shares = ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in r["parts"].items())
             print(f"{size:>6} {prec:>5} " + " ".join(f"{med[v]:>10.3f}" for v in variants)
                   + f" {med['unfused'] / med[shown]:>7.2f}× {r['flops'] / 1e9:>9.1f} {rate / 1e9:>8.1f} "
-                  f"{100 * rate / b16:>8.0f}% {r['compile_s'][shown]:>9.0f}  {shares}", flush=True)  # fmt: skip
+                  f"{100 * rate / peak[prec]:>8.0f}% {r['compile_s'][shown]:>9.0f}  {shares}", flush=True)  # fmt: skip
             if r["ops"]:
                 print("    unfused update, costliest operators: "
                       + ", ".join(f"{k} {t * 1e3:.0f} ms ({100 * f:.0f}%)" for k, t, f in r["ops"]))  # fmt: skip

@@ -13,10 +13,16 @@ from embody.errors import RecipeError
 
 
 def _read_yaml(path: Path) -> dict[str, Any]:
+    if path.is_dir():
+        raise RecipeError(f"{path}: a directory, not a recipe file")
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise RecipeError(f"{path}: file not found") from None
+    except UnicodeDecodeError:
+        raise RecipeError(f"{path}: not a YAML text file (its bytes are not UTF-8 text)") from None
+    except OSError as exc:
+        raise RecipeError(f"{path}: unreadable ({exc.strerror or type(exc).__name__})") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:

@@ -358,6 +358,25 @@ def test_malformed_file(tmp_path: Path, capsys: pytest.CaptureFixture[str], text
     assert str(path) in err and expected in err, err
 
 
+
+@pytest.mark.parametrize(
+    ("make_base", "expected"),
+    [
+        (lambda p: p.mkdir(), "a directory, not a recipe file"),
+        (lambda p: p.write_bytes(bytes(range(256))), "not a YAML text file"),  # not UTF-8
+        (lambda p: p.write_bytes(b"\x00\x01\x02\x03\x7f"), "invalid YAML"),  # UTF-8, but control characters
+    ],
+    ids=["directory", "binary", "control-characters"],
+)
+def test_extends_that_is_not_a_yaml_text_file_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], make_base, expected: str
+) -> None:
+    make_base(tmp_path / "base")
+    path = tmp_path / "recipe.yaml"
+    path.write_text("extends: base\nname: x\n")
+    err = _validate_error(capsys, path)
+    assert err.count("\n") == 1 and str(tmp_path / "base") in err and expected in err, err
+
 def test_set_with_bad_yaml_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["validate", str(PASSIVE), "--set", "body.joint_range_deg.hip=[0"]) == 2
     err = capsys.readouterr().err

@@ -95,6 +95,16 @@ def test_the_ratio_gives_the_right_number_of_updates_over_a_run(tmp_path: Path, 
         assert [int(r["length"]) for r in csv.DictReader(f)] == [30] * 10
 
 
+
+def test_a_budget_that_ends_inside_the_prefill_warns_and_names_it(tmp_path: Path, monkeypatch, capsys) -> None:
+    # 3 prefill episodes of 30 steps are 90 env steps: a budget of 50 ends with no update, one of 120 does not.
+    agent, summary = _train(tmp_path, monkeypatch, 30, steps=50, prefill_episodes=3)
+    assert summary["updates"] == len(agent.batches) == 0 and summary["env_step"] == 60  # episodes run to their end
+    err = capsys.readouterr().err
+    assert "no update was made" in err and "train.prefill_episodes=3" in err and "60 env steps" in err
+    agent, summary = _train(tmp_path / "second", monkeypatch, 30, steps=120, prefill_episodes=3)
+    assert summary["updates"] > 0 and "no update" not in capsys.readouterr().err
+
 def test_derived_train_every_and_updates_per_train() -> None:
     assert (Ratio(80, 800).train_every, Ratio(80, 800).updates_per_train) == (
         10,

@@ -18,6 +18,7 @@ import csv
 import json
 import random
 import shutil
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -238,6 +239,12 @@ class _Run:
         summary = {**self.counters, "seconds": elapsed, "steps_per_second": steps / max(elapsed, 1e-9)}
         if complete:
             self.run.done.write_text(json.dumps(summary, indent=2))
+        if complete and self.agent.sequence_shape and not self.learning:
+            c = self.counters
+            print(f"warning: {self.run.path}: no update was made: the budget of {self.cfg.steps} env steps ended "
+                  f"inside the prefill (train.prefill_episodes={self.cfg.prefill_episodes} random-policy "
+                  f"episodes; {c['episode']} episodes, {c['env_step']} env steps were played). Raise the "
+                  "budget (--steps) or lower train.prefill_episodes.", file=sys.stderr)  # fmt: skip
         return summary
 
 
