@@ -1,11 +1,16 @@
-"""Walking, shown: trains the paper's passive and torque walkers from proprioceptive state, side by side.
+"""The paper's comparison from the shipped state presets: both walkers, several seeds, gaits labelled.
 
-One `embody run` process per body (presets/state/, the paper's bodies, action tables and rewards unchanged),
-the same agent settings for both; then `embody eval` on level ground and the paper's slopes and `embody analyze`
-on both. Prints a table per body and writes into docs/results/: the learning curves of both bodies in one
-figure, a strip of frames of each learned gait, and results.md (the table, the settings and the wall times).
+For each seed, one `embody sweep` of presets/state/passive_walk.yaml and torque_walk.yaml (local executor, one
+job per core), then `embody eval` on level ground and the paper's slopes, then `embody analyze` over every run
+into docs/results/walking/ (the paper's figures: learning-curve bands, UMAP limit cycles, frame strips, joint
+angles against human data, slopes, energy). docs/results/walking.md gets the table: one row per seed, mean ± sd
+per body, and the issue's bars. The running presets follow with their own seeds. Nothing but the budget, the
+seed and the output folder is passed to `embody run`: what trains is what the presets say.
 
-    .venv/bin/python benchmarks/walk_from_state.py [--steps 100000] [--out runs/walk_from_state]
+Rerunning the same command resumes: finished runs are skipped, an interrupted one resumes from its checkpoint,
+and the page is rewritten after every seed, so partial results are there as soon as a seed finishes.
+
+    python benchmarks/walk_from_state.py [--seeds 0 1 2] [--running-seeds 0] [--steps 100000] [--jobs 2]
 """
 
 from __future__ import annotations
@@ -14,206 +19,243 @@ import argparse
 import csv
 import json
 import os
+import platform
 import subprocess
 import sys
 import time
-from datetime import datetime
+from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from embody.analysis import gait, media  # noqa: E402
-from embody.analysis.rundata import load_npz, read_metrics  # noqa: E402
-from embody.recipe import load  # noqa: E402
-from embody.rundir import RunDir  # noqa: E402
+from embody.analysis.gait import LABEL_RULE, RUN, WALK, episode_gait
+from embody.analysis.rundata import load_npz
+from embody.recipe import load
+from embody.rundir import RunDir
+from embody.sim.compose import build
+from embody.sim.contacts import body_weight
 
 ROOT = Path(__file__).resolve().parents[1]
-BODIES = {"passive": "presets/state/passive_walk.yaml", "torque": "presets/state/torque_walk.yaml"}
-COLOURS = {"passive": "tab:red", "torque": "tab:blue"}
+WALK_PRESETS = {"passive": "presets/state/passive_walk.yaml", "torque": "presets/state/torque_walk.yaml"}
+RUN_PRESETS = {"passive": "presets/state/passive_run.yaml", "torque": "presets/state/torque_run.yaml"}
 SLOPES = ["-5", "-3", "0", "3"]
 EVAL_EPISODES = 5
-TRAIN_RATIO = 128.0
-# The same for both bodies. DreamerV2's Atari learning rates (actor 4e-5) are tuned for 10^8 frames; at this
-# budget the actor barely moves in a few thousand updates.
-# The last three keep the agent defaults its recorded figures were made with (docs/results/walk_from_state.md),
-# from before the CartPole check changed them.
-AGENT = ("agent.model_lr=3e-4", "agent.actor_lr=2e-4", "agent.critic_lr=2e-4", "agent.return_norm=true",
-         "agent.actor_entropy=3e-2", "agent.kl_free=1.0", "agent.obs_norm=false",
-         "agent.slow_critic_update=100")  # fmt: skip
-WHY = (
-    "A tiny state update with its env steps took 0.23-0.27 s per process with both cores to the benchmark (0.7 s",
-    "when shared with other jobs), so 128 replayed steps per env step (16,000 updates, ~65 min) fits 90 minutes",
-    "with evaluation on an otherwise idle machine; the agent size stays tiny for the same reason. At 64 (8,000",
-    "updates) the passive walker stayed upright 88 % (seed 0) and 91 % (seed 1) of the time: it never fell, but its",
-    "crouched gait dipped under z0, so the remaining budget went to more updates per env step. The learning rates",
-    "are raised from DreamerV2's Atari values (model 2e-4, actor 4e-5, critic 1e-4), which are tuned for",
-    "10^8 frames, to 3e-4, 2e-4 and 2e-4; the same for both bodies. Returns are normalised (agent.return_norm,",
-    "DreamerV3's): without it both bodies' policies collapsed onto a single action within 7,000-9,000 env",
-    "steps (entropy 3.1 -> 0.2 nats), because the paper's dense rewards make advantages ~100x the entropy bonus.",
-    "With it and the Atari entropy scale 1e-3 they still collapsed by 11,000 steps (0.01 nats; the passive model",
-    "then stood still): the entropy scale is 3e-2, under which an action 0.2 (normalised) better is still",
-    "preferred ~800:1.",
-)
+PAPER_KJ = {"walk": (17.0, 63.6), "run": (16.5, 154.9)}  # passive, torque: the paper's energy per 25 s
+# The issue's bars for a walking seed, and for the comparison.
+BARS = {"return": 100.0, "distance_m": 10.0, "upright": 0.9, "strike_share": 0.3, "alternation": 0.8}
+RATIO = (0.17, 0.45)  # energy ratio passive / torque of the seed means
 
 
-def _train(args: argparse.Namespace) -> dict[str, float]:
-    """Start both runs at once (one process and one thread each) and wait; returns each run's wall time."""
-    procs, started = {}, {}
-    for body, recipe in BODIES.items():
-        cmd = [sys.executable, "-m", "embody", "run", recipe, "--steps", str(args.steps), "--out", str(args.out),
-               "--no-progress", "--set", "train.torch_threads=1", *sum((["--set", s] for s in _overrides(args)), [])]  # fmt: skip
-        log = open(args.out / f"{body}.log", "a")  # noqa: SIM115 (closed when the process ends)
-        print("$", " ".join(cmd), flush=True)
-        started[body] = time.perf_counter()
-        procs[body] = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, env=_env())
-    wall = {}
-    for body, proc in procs.items():
-        if proc.wait() != 0:
-            raise SystemExit(f"{body}: embody run failed, see {args.out / f'{body}.log'}")
-        wall[body] = time.perf_counter() - started[body]
-    return wall
+@dataclass
+class Row:
+    """One seed's greedy level-ground evaluation."""
+
+    body: str
+    seed: int
+    values: dict[str, float]
+    label: str
+
+    def walks(self) -> bool:
+        """Every bar of a walking seed, the gait label walk or run included."""
+        v = self.values
+        return self.label in (WALK, RUN) and all(v[k] >= bar for k, bar in BARS.items())
 
 
-def _overrides(args: argparse.Namespace) -> list[str]:
-    """The same overrides for both bodies: the replay ratio, then the user's."""
-    return [f"train.train_ratio={args.train_ratio}", *AGENT, *args.set]
-
-
-def _commit() -> str:
-    return subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
-    ).stdout.strip()
+def sweep_commands(args: argparse.Namespace, presets: dict[str, str], seeds: list[int]) -> list[list[str]]:
+    """One `embody sweep` per seed, both bodies in it: the budget, the seed, the jobs and the folder, nothing else."""
+    extra = [a for s in args.set for a in ("--set", s)]
+    return [
+        [sys.executable, "-m", "embody", "sweep", *presets.values(), "--seeds", str(seed), "--steps",
+         str(args.steps), "--jobs", str(args.jobs), "--out", str(args.out), *extra]
+        for seed in seeds
+    ]  # fmt: skip
 
 
 def _env() -> dict[str, str]:
     return {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "OMP_NUM_THREADS": "1"}
 
 
-def _run_dir(args: argparse.Namespace, body: str) -> RunDir:
-    recipe = load(ROOT / BODIES[body], _overrides(args))
-    return RunDir(args.out / recipe.name / f"seed{recipe.train.seed}")
+def _run_dir(args: argparse.Namespace, preset: str, seed: int) -> RunDir:
+    recipe = load(ROOT / preset, args.set)
+    return RunDir(args.out / recipe.name / f"seed{seed}")
 
 
-def _evaluate(args: argparse.Namespace, runs: dict[str, RunDir]) -> None:
-    for run in runs.values():
-        cmd = [sys.executable, "-m", "embody", "eval", str(run.path), "--slopes", *SLOPES,
-               "--episodes", str(EVAL_EPISODES)]  # fmt: skip
-        subprocess.run(cmd, cwd=ROOT, check=True, env=_env(), stdout=subprocess.DEVNULL)
-    report = args.out / "report"
-    subprocess.run([sys.executable, "-m", "embody", "analyze", *(str(r.path) for r in runs.values()), "-o",
-                    str(report)], cwd=ROOT, check=True, env=_env(), stdout=subprocess.DEVNULL)  # fmt: skip
+def _evaluate(run: RunDir) -> None:
+    """`embody eval` once per finished run (a rerun keeps an evaluation newer than the run's DONE)."""
+    if run.eval_summary.exists() and run.eval_summary.stat().st_mtime > run.done.stat().st_mtime:
+        return
+    cmd = [sys.executable, "-m", "embody", "eval", str(run.path), "--slopes", *SLOPES, "--episodes",
+           str(EVAL_EPISODES)]  # fmt: skip
+    subprocess.run(cmd, cwd=ROOT, check=True, env=_env(), stdout=subprocess.DEVNULL)
 
 
-def _run_minutes(run: RunDir) -> float:
-    """The run's training time summed over its segments (``DONE``'s ``train_seconds``), so a resumed run counts
-    its training and not the gap between the segments; a run from before that counter: its start to its DONE."""
-    seconds = json.loads(run.done.read_text()).get("train_seconds")
-    if seconds is not None:
-        return float(seconds) / 60
-    started = datetime.strptime(json.loads(run.meta.read_text())["started"], "%Y-%m-%dT%H:%M:%S%z")
-    return (run.done.stat().st_mtime - started.timestamp()) / 60
-
-
-def _row(run: RunDir, wall_s: float) -> dict[str, float]:
+def _row(run: RunDir, body: str, seed: int) -> Row:
     """The level-ground greedy evaluation of a run, from its eval files."""
     recipe = load(run.recipe)
-    z0 = recipe.rewards["pelvis_height"].z0
     with run.eval_summary.open(newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if float(r["slope"]) == 0]
     episodes = [load_npz(p) for p in run.eval_slopes()[0.0]]
-    # Strikes of each foot (r, l), per episode: a one-legged hop shows as strikes on one foot only. The period
-    # is that of the foot that strikes more often, a stride in a walk and a hop in a hop.
-    feet = [[gait.foot_strikes(e["contacts"][:, k]) for k in range(2)] for e in episodes]
-    strikes = np.array([[len(s) for s in ep] for ep in feet])
-    periods = [gait.gait_period(max(ep, key=len), recipe.control.dt).mean_s for ep in feet]
-    return {
+    gaits = [g for e in episodes if (g := episode_gait(e, recipe.control.dt)) is not None]
+    labels = [g.label for g in gaits]
+    weight = body_weight(build(recipe.model_copy(update={"observation": recipe.observation.model_copy(
+        update={"type": "state"})})).model)  # fmt: skip
+    energy = np.mean([float(r["energy_kj"]) for r in rows])
+    distance = np.mean([float(r["distance"]) for r in rows])
+    done = json.loads(run.done.read_text())
+    values = {
         "return": float(np.mean([float(r["return"]) for r in rows])),
-        "distance_m": float(np.mean([float(r["distance"]) for r in rows])),
-        "episode_s": recipe.control.episode_steps * recipe.control.dt,
-        "upright": float(np.mean([np.mean(e["root"][:, 1] >= z0) for e in episodes])),
-        "energy_kj": float(np.mean([float(r["energy_kj"]) for r in rows])),
+        "distance_m": float(distance),
+        "upright": float(np.mean([g.upright for g in gaits])),
+        "energy_kj": float(energy),
         "positive_work_kj": float(np.mean([float(r["positive_work_kj"]) for r in rows])),
-        "period_s": float(np.nanmean(periods)) if np.isfinite(periods).any() else float("nan"),
-        "strikes_r": float(strikes[:, 0].mean()),
-        "strikes_l": float(strikes[:, 1].mean()),
-        "wall_min": _run_minutes(run) if run.done.exists() else wall_s / 60,
-        "updates": float(json.loads(run.done.read_text()).get("updates", "nan"))
-        if run.done.exists()
-        else float("nan"),
+        "cot": float(energy * 1000 / (weight * distance)) if distance > 0 else float("nan"),
+        "strikes_r": float(np.mean([g.strikes_r for g in gaits])),
+        "strikes_l": float(np.mean([g.strikes_l for g in gaits])),
+        "strike_share": float(np.nanmean([g.strike_share for g in gaits])),
+        "alternation": float(np.nan_to_num(np.nanmean([g.alternation for g in gaits]))),
+        "flight": float(np.mean([g.flight for g in gaits])),
+        "grf_median": float(np.nanmedian([g.peak_grf_median for g in gaits])),
+        "grf_p99": float(np.nanmax([g.peak_grf_p99 for g in gaits])),
+        "train_min": float(done.get("train_seconds", float("nan"))) / 60,
     }
+    return Row(body, seed, values, max(set(labels), key=labels.count))
 
 
-def _figures(runs: dict[str, RunDir], results: Path) -> None:
-    fig, ax = plt.subplots(figsize=(6, 3.6))
-    for body, run in runs.items():
-        m = read_metrics(run.metrics)
-        ax.plot(m["env_step"], m["return"], color=COLOURS[body], alpha=0.3)
-        k = min(10, len(m["return"]))
-        smooth = np.convolve(m["return"], np.ones(k) / k, mode="valid")
-        ax.plot(m["env_step"][k - 1 :], smooth, color=COLOURS[body], label=f"{body} (running mean of {k})")
-    ax.set(xlabel="env steps", ylabel="episode return", title="Learning from state, 2-core CPU")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(results / "learning_curves.png", dpi=100)
-    plt.close(fig)
-    for body, run in runs.items():
-        data = load_npz(run.snapshots)
-        fig = media.snapshot_strip(
-            data["frames"], float(data["dt"]), title=f"{body}: learned gait, level ground"
-        )
-        fig.savefig(results / f"gait_{body}.png", dpi=100)
-        plt.close(fig)
+COLUMNS = [("return", "greedy return", ".1f"), ("distance_m", "distance in 25 s (m)", ".1f"),
+           ("upright", "upright", ".2f"), ("energy_kj", "Σ\\|F·v\\|dt (kJ)", ".2f"),
+           ("positive_work_kj", "positive work (kJ)", ".2f"), ("cot", "cost of transport", ".2f"),
+           ("strikes_r", "strikes R", ".0f"), ("strikes_l", "strikes L", ".0f"),
+           ("alternation", "alternation", ".2f"), ("flight", "flight", ".2f"),
+           ("grf_median", "peak vGRF per stride, median (BW)", ".2f"), ("grf_p99", "p99 (BW)", ".2f"),
+           ("train_min", "training (min)", ".0f")]  # fmt: skip
 
 
-def _table(rows: dict[str, dict[str, float]]) -> str:
-    episode_s = max(r["episode_s"] for r in rows.values())  # both bodies run the same episode length
-    head = (f"| body | greedy return (5 ep.) | distance in {episode_s:g} s (m) | upright | Σ\\|F·v\\|dt (kJ) | positive work (kJ) "
-            "| foot strikes r / l | gait period (s) | wall time (min) | updates |")  # fmt: skip
-    lines = [head, "|---|---|---|---|---|---|---|---|---|---|"]
-    for body, r in rows.items():
-        lines.append(f"| {body} | {r['return']:.1f} | {r['distance_m']:.1f} | {100 * r['upright']:.0f} % | "
-                     f"{r['energy_kj']:.2f} | {r['positive_work_kj']:.2f} | {r['strikes_r']:.0f} / {r['strikes_l']:.0f} | {r['period_s']:.2f} | {r['wall_min']:.0f} | {r['updates']:.0f} |")  # fmt: skip
+def table(rows: list[Row]) -> str:
+    """One row per seed, then mean ± sd per body."""
+    head = "| body | seed | gait | " + " | ".join(c[1] for c in COLUMNS) + " |"
+    lines = [head, "|" + "---|" * (len(COLUMNS) + 3)]
+    for r in rows:
+        cells = [f"{r.values[k]:{f}}" for k, _, f in COLUMNS]
+        lines.append(f"| {r.body} | {r.seed} | {r.label} | " + " | ".join(cells) + " |")
+    for body in dict.fromkeys(r.body for r in rows):
+        mine = [r for r in rows if r.body == body]
+        cells = []
+        for k, _, f in COLUMNS:
+            v = np.array([r.values[k] for r in mine])
+            cells.append(f"{np.nanmean(v):{f}} ± {np.nanstd(v, ddof=1) if len(v) > 1 else 0.0:{f}}")
+        walks = sum(r.walks() for r in mine)
+        lines.append(f"| **{body}** | mean ± sd of {len(mine)} | {walks}/{len(mine)} walk | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
-def main() -> None:
-    """Train, evaluate, analyse, and print and save the table and figures."""
+def bars(rows: list[Row]) -> list[str]:
+    """The comparison's bars, each with its measured value and pass or MISS."""
+    out = []
+    for body in ("passive", "torque"):
+        mine = [r for r in rows if r.body == body]
+        if mine:
+            walks = sum(r.walks() for r in mine)
+            out.append(f"- {body}: {walks} of {len(mine)} seeds walk by every bar "
+                       f"({'pass' if walks >= 2 else 'MISS'}: at least 2 of 3)")  # fmt: skip
+    walking = [r for r in rows if r.walks()]
+    if walking:
+        med = max(r.values["grf_median"] for r in walking)
+        p99 = max(r.values["grf_p99"] for r in walking)
+        out.append(f"- peak vertical force of the walking seeds: median ≤ {med:.2f} BW (bar 2.5), p99 ≤ {p99:.2f} BW "
+                   f"(bar 4): {'pass' if med <= 2.5 and p99 <= 4 else 'MISS'}")  # fmt: skip
+    means = {b: np.mean([r.values["energy_kj"] for r in rows if r.body == b]) for b in ("passive", "torque")}
+    if all(np.isfinite(list(means.values()))):
+        ratio = means["passive"] / means["torque"]
+        out.append(f"- energy ratio passive / torque of the seed means: {ratio:.2f} (bar {RATIO[0]}-{RATIO[1]}; the "
+                   f"paper 17.0 / 63.6 = 0.27): {'pass' if RATIO[0] <= ratio <= RATIO[1] else 'MISS'}")  # fmt: skip
+    return out
+
+
+def _cpu() -> str:
+    try:
+        model = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if "model name" in line)
+        return model.split(":", 1)[1].strip()
+    except (OSError, StopIteration):
+        return platform.processor() or "unknown CPU"
+
+
+def write_page(args: argparse.Namespace, walk: list[Row], run: list[Row], wall_min: float) -> Path:
+    page = args.results / "walking.md"
+    lines = [
+        "# Walking and running from state: the paper's comparison on a 2-core CPU",
+        "",
+        f"Written by `python benchmarks/walk_from_state.py` ({args.steps:,} env steps per run, the shipped "
+        f"presets/state/ with no override, {_cpu()}, {os.cpu_count()} cores; benchmark wall time "
+        f"{wall_min:.0f} min so far). Greedy evaluation on level ground, {EVAL_EPISODES} episodes per seed.",
+        "",
+        f"Gait labels ({LABEL_RULE}). A hop or a shuffle is not a walking result, whatever its return.",
+        "",
+        "## Walking (1.5 m/s)",
+        "",
+        table(walk) if walk else "No walking seed has finished yet.",
+        "",
+        *bars(walk),
+        "",
+        f"The paper: {PAPER_KJ['walk'][0]} ± 2.2 (passive) against {PAPER_KJ['walk'][1]} ± 4.1 kJ (torque) per 25 s.",
+        "",
+        "## Running (2.5 m/s)",
+        "",
+        table(run) if run else "No running seed has finished yet.",
+        "",
+        f"The paper: {PAPER_KJ['run'][0]} ± 2.8 (passive) against {PAPER_KJ['run'][1]} ± 6.5 kJ (torque).",
+        "",
+        "## Figures",
+        "",
+        "`embody analyze` over every finished run: [the report](walking/report.md) — learning curves as mean ± sd "
+        "bands (Fig. 3), UMAP limit cycles with their recurrence rate (Fig. 4), frame strips (Figs. 5–6), joint "
+        "angles against human data (Fig. 7), positions on the slopes (Fig. 8) and the energy table beside the "
+        "paper's.",
+        "",
+    ]
+    page.write_text("\n".join(lines))
+    return page
+
+
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=100_000, help="env steps per body")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="walking seeds")
+    parser.add_argument("--running-seeds", type=int, nargs="*", default=[0], help="running seeds")
+    parser.add_argument("--steps", type=int, default=100_000, help="env steps per run")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs at once")
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "walk_from_state")
     parser.add_argument("--results", type=Path, default=ROOT / "docs" / "results")
-    parser.add_argument("--set", action="append", default=[], help="recipe override for both bodies")
-    parser.add_argument("--train-ratio", type=float, default=TRAIN_RATIO, help="replayed steps per env step")
-    parser.add_argument("--skip-training", action="store_true", help="evaluate finished runs only")
-    args = parser.parse_args()
+    parser.add_argument("--set", action="append", default=[], help="a recipe override for every run (tests only)")
+    parser.add_argument("--dry-run", action="store_true", help="print the sweep commands and stop")
+    args = parser.parse_args(argv)
+    plan = [(WALK_PRESETS, s) for s in args.seeds] + [(RUN_PRESETS, s) for s in args.running_seeds]
+    if args.dry_run:
+        for presets, seed in plan:
+            print(" ".join(sweep_commands(args, presets, [seed])[0]))
+        return 0
     args.out.mkdir(parents=True, exist_ok=True)
     args.results.mkdir(parents=True, exist_ok=True)
-    agent = load(ROOT / BODIES["passive"], _overrides(args)).agent
-    train = load(ROOT / BODIES["passive"], _overrides(args)).train
-    settings = (f"agent: {agent.type} size {agent.size}, {agent.model_dump(exclude_defaults=True, exclude={'type', 'size'})}; train: {args.steps} env steps, "
-                f"{train.model_dump(exclude_defaults=True, exclude={'steps'})}; one process and one torch thread per body. "
-                f"Why: {' '.join(line.strip('# ') for line in WHY)}")  # fmt: skip
-    print(settings, flush=True)
     start = time.perf_counter()
-    wall = {b: 0.0 for b in BODIES} if args.skip_training else _train(args)
-    runs = {body: _run_dir(args, body) for body in BODIES}
-    _evaluate(args, runs)
-    rows = {body: _row(run, wall[body]) for body, run in runs.items()}
-    _figures(runs, args.results)
-    total = (time.perf_counter() - start) / 60
-    table = _table(rows)
-    print(table)
-    what = "evaluation and figures only (--skip-training)" if args.skip_training else "benchmark"
-    print(f"{what} wall time: {total:.0f} min")
-    (args.results / "walk_from_state.md").write_text(
-        f"{table}\n\nSettings: {settings}.\n\nWall time of the {what}: {total:.0f} min "
-        f"(`python benchmarks/walk_from_state.py --steps {args.steps}`, commit {_commit()}).\n"
-    )
+    walk: list[Row] = []
+    running: list[Row] = []
+    for presets, seed in plan:
+        [cmd] = sweep_commands(args, presets, [seed])
+        print("$", " ".join(cmd), flush=True)
+        subprocess.run(cmd, cwd=ROOT, check=True, env=_env())
+        for body, preset in presets.items():
+            run = _run_dir(args, preset, seed)
+            _evaluate(run)
+            (walk if presets is WALK_PRESETS else running).append(_row(run, body, seed))
+        finished = [str(r.path) for p, s in plan for r in [_run_dir(args, v, s) for v in p.values()]
+                    if r.done.exists() and r.eval_summary.exists()]  # fmt: skip
+        report = args.results / "walking"
+        subprocess.run([sys.executable, "-m", "embody", "analyze", *finished, "-o", str(report)], cwd=ROOT,
+                       check=True, env=_env(), stdout=subprocess.DEVNULL)  # fmt: skip
+        page = write_page(args, sorted(walk, key=lambda r: (r.body, r.seed)),
+                          sorted(running, key=lambda r: (r.body, r.seed)), (time.perf_counter() - start) / 60)  # fmt: skip
+        print(page.read_text(), flush=True)
+    print(f"benchmark wall time: {(time.perf_counter() - start) / 60:.0f} min")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -1,8 +1,8 @@
-"""The walking benchmark end to end at a tiny budget: both bodies train side by side, are evaluated on level
-ground and the slopes and analysed, and the table and figures it writes come from those evaluations.
+"""The walking benchmark end to end at a tiny budget: both bodies trained through `embody sweep`, evaluated on
+level ground and the slopes, analysed, and the page's table read from those evaluations; and a check that the
+benchmark passes nothing but the budget, the seed, the jobs and the folder to the runs.
 
-The real budget (100,000 env steps per body, about 70 minutes) is `python benchmarks/walk_from_state.py`; this
-runs the same script with short episodes and a few updates, so a change that breaks its chain fails here."""
+The real budget (3 seeds x 100,000 env steps per body) is `python benchmarks/walk_from_state.py`."""
 
 from __future__ import annotations
 
@@ -12,20 +12,27 @@ import subprocess
 import sys
 from pathlib import Path
 
-import matplotlib.image as mpimg
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-SMALL = ["--steps", "300", "--train-ratio", "8", "--set", "control.episode_steps=50", "--set",
-         "train.prefill_episodes=1", "--set", "agent.batch_size=4", "--set", "agent.batch_length=16", "--set",
-         "train.checkpoint_every=300", "--set", "train.eval_every=300"]  # fmt: skip
+SMALL = ["--steps", "300", "--seeds", "0", "--running-seeds", "--set", "train.train_ratio=8",
+         "--set", "control.episode_steps=50", "--set", "train.prefill_episodes=1", "--set", "agent.batch_size=4",
+         "--set", "agent.batch_length=16", "--set", "train.checkpoint_every=300", "--set", "train.eval_every=300",
+         "--set", "agent.compile=false"]  # fmt: skip
 
 
-def _table_rows(text: str) -> dict[str, list[str]]:
-    """The benchmark's markdown table, body → its cells."""
-    rows = [line.strip("|").split("|") for line in text.splitlines() if line.startswith("| passive")
-            or line.startswith("| torque")]  # fmt: skip
-    return {cells[0].strip(): [c.strip() for c in cells[1:]] for cells in rows}
+def test_the_benchmark_passes_no_agent_or_train_override() -> None:
+    """Three walking seeds and one running seed, each one sweep of both bodies with the budget and nothing else."""
+    proc = subprocess.run([sys.executable, "benchmarks/walk_from_state.py", "--dry-run", "--jobs", "2"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120, check=True)  # fmt: skip
+    commands = [line.split() for line in proc.stdout.splitlines()]
+    assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == ["0", "1", "2", "0"]
+    assert [cmd[cmd.index("sweep") + 1].split("/")[-1] for cmd in commands] == ["passive_walk.yaml"] * 3 + [
+        "passive_run.yaml"
+    ]
+    for cmd in commands:
+        assert [a for a in cmd if a.startswith("--")] == ["--seeds", "--steps", "--jobs", "--out"], cmd
+        assert cmd[cmd.index("--steps") + 1] == "100000"
 
 
 def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path: Path) -> None:
@@ -36,10 +43,10 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    assert "Why:" in proc.stdout and "train_ratio': 8.0" in proc.stdout  # it says what it chose and why
-    table = _table_rows(proc.stdout)
-    assert "| distance in 2.5 s (m) |" in proc.stdout  # the episodes' length (50 steps of 50 ms), not 25 s
-    assert set(table) == {"passive", "torque"}
+    page = (results / "walking.md").read_text()
+    rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:-1]]
+            for line in page.splitlines() if line.startswith(("| passive | 0", "| torque | 0"))}  # fmt: skip
+    assert set(rows) == {"passive", "torque"}
     for body, preset in (("passive", "passive_walk_state"), ("torque", "torque_walk_state")):
         run = runs / preset / "seed0"
         assert (run / "DONE").exists()
@@ -47,15 +54,16 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
             evals = list(csv.DictReader(fh))
         assert sorted({float(r["slope"]) for r in evals}) == [-5.0, -3.0, 0.0, 3.0]
         level = [r for r in evals if float(r["slope"]) == 0.0]
-        assert len(level) == 5
+        assert len(level) == 5 and all(r["gait_label"] for r in level)
         # the table's return and distance are the level-ground evaluation's means, not numbers of its own
-        assert table[body][0] == f"{np.mean([float(r['return']) for r in level]):.1f}"
-        assert table[body][1] == f"{np.mean([float(r['distance']) for r in level]):.1f}"
-        assert int(table[body][-1]) > 0  # updates
-        image = mpimg.imread(results / f"gait_{body}.png")
-        assert image.shape[0] > 100 and image.std() > 0.05  # a strip of rendered frames, not a blank figure
-    curves = mpimg.imread(results / "learning_curves.png")
-    assert curves.shape[1] > 300 and curves.std() > 0.05
-    saved = (results / "walk_from_state.md").read_text()
-    assert _table_rows(saved) == table and "Wall time of the benchmark" in saved
-    assert (runs / "report").exists()  # embody analyze ran on both
+        assert rows[body][2] == f"{np.mean([float(r['return']) for r in level]):.1f}"
+        assert rows[body][3] == f"{np.mean([float(r['distance']) for r in level]):.1f}"
+        assert rows[body][1] in {"walk", "run", "hop", "shuffle", "stand", "fall"}
+    assert "| **passive** | mean ± sd of 1 |" in page and "energy ratio passive / torque" in page
+    assert (results / "walking" / "report.md").exists()  # embody analyze ran on both
+    # Rerunning resumes: both runs are finished, so the sweep skips them and the page is written again.
+    again = subprocess.run(
+        [sys.executable, "benchmarks/walk_from_state.py", *SMALL, "--out", str(runs), "--results", str(results)],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
+    )  # fmt: skip
+    assert again.returncode == 0 and "finished, skipped" in again.stdout, again.stdout[-2000:]

@@ -10,3 +10,5 @@ agent:
 train:
   steps: 100000
   prefill_episodes: 5
+  # 128 replayed steps per env step: 16,000 updates in 100,000 env steps, about 90 minutes per run on one core
+  train_ratio: 128

@@ -1,16 +1,20 @@
-"""DreamerV2 hyperparameters, scaled by a named size preset.
+"""DreamerV2 hyperparameters, scaled by a named size preset: one configuration for every task.
 
-The world model's KL term is DreamerV2's DMC pairing (scale 1.0 with 1 free nat) for pixels, the published
-choice for continuous physics seen through a camera, which is what the paper's robots are; Atari's pairing is
-scale 0.1 with no free nats. A state vector carries less than a nat per step (the batch KL stayed at
-0.75-0.95 nats through a CartPole run), so there 1 free nat leaves the prior, all that imagination uses,
-without a gradient on most batches: ``kl_free`` left unset is 1 nat for pixels and 0 for vectors. The actor is
-Atari's (REINFORCE gradients and entropy 1e-3, since the actions are discrete; ``actor_grad_mix`` selects DMC's
-dynamics backpropagation), as are the discount head's loss scale (DMC tasks never terminate, so DMC has no
-discount head) and the model's and actor's learning rates. The critic learns 3 x faster (3e-4) and its slow
-target is refreshed every 10 updates rather than 100: with Atari's 1e-4 the behaviour learner did not learn
-CartPole even on the true dynamics (``benchmarks/behavior_true_dynamics.py``), and a 20k-step run at the
-default replay ratio has only 2,000 updates (README: "The learner").
+The defaults are the settings that learn both CartPole (benchmarks/learning_known_task.py) and the walkers
+(benchmarks/walk_from_state.py); no benchmark overrides them. Where they leave DreamerV2 as published, the
+reason is measured (docs/agent.md has the table):
+
+| setting | DreamerV2 Atari | DreamerV2 DMC | embody | why |
+|---|---|---|---|---|
+| kl_free | 0 | 1 nat | 1 nat pixels, 0 state | a state vector's batch KL stayed at 0.75-0.95 nats on CartPole: under 1 free nat the prior got no gradient |
+| kl_scale | 0.1 | 1.0 | 1.0 | DMC's pairing, for continuous physics seen through a camera |
+| obs_norm | - | - | on | DreamerV2's unit-variance decoder all but ignored small-scale state dimensions (the pole angle's error fell 3x) |
+| return_norm | off | off | on | DreamerV3's; the paper's dense rewards give returns ~100x an Atari game's, the entropy bonus vanished and both walkers' policies collapsed onto one action in 7-9k env steps |
+| actor_entropy | 1e-3 | 1e-4 | 3e-2 | with return_norm and 1e-3 the walkers still collapsed by 11k steps (0.01 nats) |
+| model_lr / actor_lr | 2e-4 / 4e-5 | 3e-4 / 8e-5 | 3e-4 / 2e-4 | Atari's rates are tuned for 10^8 frames; at 10^5 env steps the actor barely moved |
+| critic_lr | 1e-4 | 8e-5 | 3e-4 | with 1e-4 the behaviour learner did not learn CartPole even on the true dynamics |
+| slow_critic_update | 100 | 100 | 10 | the same measurement: the slow target lagged a 2,000-update run |
+| actor gradient | REINFORCE | dynamics | REINFORCE | discrete actions (actor_grad_mix selects DMC's) |
 
 Every field can be overridden from a recipe's ``agent:`` section. Size-dependent fields default to ``None``
 and are filled from ``SIZES[size]`` unless the recipe sets them explicitly.
@@ -90,7 +94,7 @@ class DreamerV2Config(StrictModel):
     discount: float = Field(0.99, gt=0, le=1)
     discount_lambda: float = Field(0.95, ge=0, le=1)
     horizon: int = Field(15, gt=0, le=1000)
-    actor_entropy: float = Field(1e-3, ge=0)
+    actor_entropy: float = Field(3e-2, ge=0)  # DreamerV2 Atari: 1e-3 (see the module table)
     # Share of the actor's gradient from backpropagating the λ-returns through the imagined dynamics
     # (straight-through samples), the rest REINFORCE: 0 is DreamerV2's Atari choice, 1 its DMC one.
     actor_grad_mix: float = Field(0.0, ge=0, le=1)
@@ -98,7 +102,7 @@ class DreamerV2Config(StrictModel):
     # range of the imagined returns. Off is DreamerV2. Dense per-step rewards (the paper's, about -1.2 to 1
     # every step) give returns ~100x an Atari game's clipped sparse ones, which leaves the entropy bonus
     # negligible: the policy collapses onto one action within a few hundred updates.
-    return_norm: bool = False
+    return_norm: bool = True
     # Copy the critic into the slow target every N updates (DreamerV2: 100; see the module note).
     slow_critic_update: int = Field(10, gt=0)
     # Weight of a second critic loss on the replayed sequences themselves (DreamerV3's replay value loss, here
@@ -107,8 +111,8 @@ class DreamerV2Config(StrictModel):
     repval_scale: float = Field(0.0, ge=0)
 
     # Optimisation.
-    model_lr: float = Field(2e-4, gt=0, le=1)
-    actor_lr: float = Field(4e-5, gt=0, le=1)
+    model_lr: float = Field(3e-4, gt=0, le=1)  # DreamerV2 Atari: 2e-4
+    actor_lr: float = Field(2e-4, gt=0, le=1)  # DreamerV2 Atari: 4e-5
     critic_lr: float = Field(3e-4, gt=0, le=1)  # DreamerV2 Atari: 1e-4 (see the module note)
     adam_eps: float = Field(1e-5, gt=0)
     grad_clip: float = Field(100.0, gt=0)
