@@ -12,7 +12,7 @@ CartPole's, so other tasks only print.
         [--agent KEY=VALUE ...] [--train KEY=VALUE ...]
 
 ``--agent`` and ``--train`` override one field of the agent or train config for a probe; the check is of the
-defaults. ``benchmarks/known_task_diagnosis.py`` then says how a run's episodes end.
+defaults. ``benchmarks/diagnostics/known_task_diagnosis.py`` then says how a run's episodes end.
 """
 
 from __future__ import annotations

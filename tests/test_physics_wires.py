@@ -11,7 +11,10 @@ import mujoco
 import numpy as np
 import pytest
 from conftest import composed
-from wire_pull import wire_pulls
+from presets_sim import simulation
+
+from embody.actuators.pneumatic_spring import PneumaticSpring
+from embody.check.survey import random_substeps
 
 K = {"vas": 8000.0, "gas": 3000.0}  # Table 2 [N/m]
 C = 100.0  # Table 2 [N·s/m], both wires
@@ -180,11 +183,30 @@ def test_each_pull_of_table3_reaches_the_wire_with_the_joints_held(muscle: str, 
     assert d.qpos[m.jnt_qposadr[piston.id]] > lo + 0.005  # held by the wire, not by the end stop
 
 
+def wire_pulls(name: str, episodes: int, steps: int) -> tuple[float, float]:
+    """Over the taut wire-substeps of random-action episodes: the least k·x + c·v with the configured damping c
+    (negative: the plain law would push) and the least pull MuJoCo applied with the damping the model set [N]."""
+    sim = simulation(name)
+    m, d = sim.model, sim.data
+    muscles = [c for c in sim.composed.components if isinstance(c, PneumaticSpring)]
+    wires = [m.tendon(t).id for muscle in muscles for t in muscle.tendon_names()]
+    c = np.array([muscle.config.damping for muscle in muscles for _ in muscle.tendon_names()])
+    k, rest = m.tendon_stiffness[wires], m.tendon_lengthspring[wires, 1]
+    least_law = least_applied = np.inf
+    for _ in random_substeps(sim, episodes, steps):
+        stretch, speed = d.ten_length[wires] - rest, d.ten_velocity[wires]  # the substep's own forward pass
+        taut = stretch > 0
+        if taut.any():
+            least_law = min(least_law, float((k * stretch + c * speed)[taut].min()))
+            least_applied = min(least_applied, float((k * stretch + m.tendon_damping[wires] * speed)[taut].min()))
+    return least_law, least_applied
+
+
 @pytest.mark.parametrize("name", ["passive_walk", "ablations/passive_no_joint_springs"])
 def test_a_wire_never_pushes_in_random_rollouts(name: str) -> None:
     """A taut wire that shortens faster than its spring follows would push with k·x + c·v < 0; the damping
     switch caps the damper so the pull MuJoCo applies stays at or above zero."""
-    pulls = wire_pulls(name, episodes=2, steps=100)
-    assert pulls is not None and pulls.least_law < -50.0  # the rollouts do reach the case
+    least_law, least_applied = wire_pulls(name, episodes=2, steps=100)
+    assert least_law < -50.0  # the rollouts do reach the case
     # What is left comes from the switch reading the last forward pass's Jacobian: 1 % of Table 3's 400 N pull.
-    assert pulls.least_applied > -4.0, f"a wire pushed with {-pulls.least_applied:.1f} N"
+    assert least_applied > -4.0, f"a wire pushed with {-least_applied:.1f} N"

@@ -2,6 +2,7 @@
 
 Runs are grouped by recipe name (seeds of one recipe form a group). A folder holding run directories, such as
 runs/passive_walk/, stands for all the runs in it. Writes PNG figures, report.md and report.html to -o.
+`--joint-speeds` prints a view instead: how fast the evaluated gait moves each joint against its servo's limit.
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ GAITS = ("walking", "running")
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the analyze options."""
     parser.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR", help="run directories (or folders of them)")
-    parser.add_argument("-o", "--output", type=Path, required=True, metavar="REPORT_DIR", help="where to write the report")
+    parser.add_argument("-o", "--output", type=Path, metavar="REPORT_DIR", help="where to write the report")
+    parser.add_argument("--joint-speeds", action="store_true",
+                        help="print each run's joint speeds against its servos' limits instead of a report")  # fmt: skip
     parser.add_argument(
         "--human-reference",
         action="append",
@@ -48,10 +51,24 @@ def run(args: argparse.Namespace) -> int:
     from embody.analysis.report import write_report
     from embody.analysis.rundata import RunError
 
+    if args.joint_speeds:
+        return _joint_speeds(args.run_dirs)
+    if args.output is None:
+        raise UserError("analyze: -o REPORT_DIR is required (or --joint-speeds for the joint-speed view)")
     refs = _human_references(args.human_reference)
     try:
         path = write_report(args.run_dirs, args.output, human_reference=refs)
     except (RunError, ValueError) as exc:
         raise UserError(str(exc).splitlines()[0]) from exc
     print(f"report: {path}")
+    return 0
+
+
+def _joint_speeds(run_dirs: list[Path]) -> int:
+    """Print the joint-speed table of every run (a folder of runs stands for the runs inside)."""
+    from embody import rundir
+    from embody.analysis.joint_speeds import joint_speed_table
+
+    for run in rundir.find(run_dirs):  # a RunError is a one-line UserError
+        print(joint_speed_table(run.path) + "\n")
     return 0

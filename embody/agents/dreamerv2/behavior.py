@@ -146,7 +146,7 @@ class Behavior(nn.Module):
         is_terminal: Tensor,
     ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
         """The losses of a rollout from its rewards and continuations (H, N) and slow values (H+1, N), whatever
-        produced them (``benchmarks/behavior_true_dynamics.py`` gives CartPole's own):
+        produced them (``benchmarks/diagnostics/behavior_true_dynamics.py`` gives CartPole's own):
 
         actor: −w_t·(ρ·R_t + (1 − ρ)·log π(a_t|s_t)·sg(R_t − v_slow(s_t)) + η·H[π(s_t)]) with ρ =
         ``actor_grad_mix`` (R_t's gradient flows back through the imagined dynamics), critic:

@@ -1,8 +1,8 @@
 """Put each of issue 14's six hand-made bugs into a copy of the tree and check that the test suite catches it.
 
-    python tests/mutation_check.py            # the relevant tests for each bug (about 1–2 min per bug on 2 cores)
-    python tests/mutation_check.py --full     # the whole default suite against every bug (slow: ~6 × the suite)
-    python tests/mutation_check.py --bug kl_balance_at_call_site
+    python tools/mutation_check.py            # the relevant tests for each bug (about 1–2 min per bug on 2 cores)
+    python tools/mutation_check.py --full     # the whole default suite against every bug (slow: ~6 × the suite)
+    python tools/mutation_check.py --bug kl_balance_at_call_site
 
 For each bug the script copies the working tree (tracked and untracked, not ignored, files) to a temporary
 directory, replaces one exact piece of source text (the replacement must match exactly once, or the bug is

@@ -1,5 +1,7 @@
-"""The behaviour learner alone: DreamerV2's actor and critic trained in imagination on CartPole-v1's own
-equations of motion instead of a learned world model.
+"""Open question, when the agent's defaults change: does the behaviour learner alone learn CartPole on its true dynamics?
+
+DreamerV2's actor and critic are trained in imagination on CartPole-v1's own equations of motion instead of a
+learned world model (the evidence behind the critic's learning rate and slow-target period, docs/agent.md).
 
 It separates what the behaviour learner can do from what the world model gives it. Everything but the model
 is the known-task check's: the shipped actor, critic, slow critic, λ-returns, losses and optimisers
@@ -9,10 +11,10 @@ The imagined rollouts step CartPole's Euler equations, with reward 1 and continu
 actor and critic read the state scaled by its limits rather than a world model's features.
 
 Prints per seed the mean return per 2,000 env steps, the last-10-episode mean, the policy fitted as linear
-feedback (``known_task_diagnosis.feedback_gains``) and the critic against Monte-Carlo discounted returns of the
+feedback (``embody.analysis.policy.feedback_gains``) and the critic against Monte-Carlo discounted returns of the
 same policy from the same states.
 
-    python benchmarks/behavior_true_dynamics.py [--seeds 0,1] [--steps 20000] [--agent KEY=VALUE ...]
+    python benchmarks/diagnostics/behavior_true_dynamics.py [--seeds 0,1] [--steps 20000] [--agent KEY=VALUE ...]
 """
 
 from __future__ import annotations
@@ -20,15 +22,13 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from pathlib import Path
 from typing import Any
 
 import torch
 import yaml
 from torch import Tensor
 
-sys.path.insert(0, str(Path(__file__).parent))
-from known_task_diagnosis import feedback_gains  # noqa: E402
+from embody.analysis.policy import feedback_gains
 
 # Gymnasium's CartPole-v1: gravity, cart and pole masses, half the pole's length, push force, time step.
 GRAVITY, M_CART, M_POLE, HALF_LENGTH, FORCE, TAU = 9.8, 1.0, 0.1, 0.5, 10.0, 0.02
@@ -58,7 +58,7 @@ def terminated(state: Tensor) -> Tensor:
 def imagine(behavior: Any, start: Tensor, horizon: int) -> tuple[Tensor, Tensor, Tensor]:
     """Roll the true dynamics forward under the actor → states (H+1, N, 4), log-probs and entropies (H, N);
     with ``actor_grad_mix`` > 0 the actions are straight-through samples and the states carry their gradient."""
-    from embody.agents.dreamerv2.world_model import sample_straight_through
+    from embody.agents.dreamerv2.distributions import sample_straight_through
 
     states, logps, ents = [start], [], []
     for _ in range(horizon):
@@ -73,7 +73,7 @@ def imagine(behavior: Any, start: Tensor, horizon: int) -> tuple[Tensor, Tensor,
 
 def monte_carlo(behavior: Any, start: Tensor, discount: float) -> Tensor:
     """The policy's discounted return from each start state (N, 4), sampled once over 500 true steps."""
-    from embody.agents.dreamerv2.world_model import sample_onehot
+    from embody.agents.dreamerv2.distributions import sample_onehot
 
     state, alive, ret = start.clone(), torch.ones(len(start)), torch.zeros(len(start))
     for k in range(MAX_STEPS):

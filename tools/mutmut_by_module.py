@@ -1,7 +1,7 @@
 """Run mutmut over the modules where a silent bug changes a result, one module at a time, each with the tests
 that exercise it, and print the score per module (see docs/testing.md).
 
-    PYTHONPATH=<dir with mutmut> python tests/mutmut_by_module.py [module ...] [--work /tmp/embody-mutmut]
+    PYTHONPATH=<dir with mutmut> python tools/mutmut_by_module.py [module ...] [--work /tmp/embody-mutmut]
 
 Each module gets its own copy of the tree under ``--work`` with ``[tool.mutmut]`` narrowed to that module and
 its tests: mutmut runs, per mutant, only the selected tests that reached the mutated function, so a narrow
@@ -53,12 +53,12 @@ def config(module: str, tests: list[str]) -> str:
         "[tool.mutmut]\n"
         'source_paths = ["embody/"]\n'
         f'only_mutate = ["{module}"]\n'
-        'also_copy = ["presets/", "plugins/", "benchmarks/"]\n'
+        'also_copy = ["presets/", "plugins/", "benchmarks/", "tools/"]\n'
         'process_isolation = "forkserver"\n'
         # Import the heavy libraries before the fork, not by a pytest collection: torchrl's log handler would
         # otherwise hold the collection's closed capture stream, and every capsys test would fail (a false kill).
         'forkserver_warmup = "import"\n'
-        'preload_modules_file = "tests/mutmut_preload.txt"\n'
+        'preload_modules_file = "tools/mutmut_preload.txt"\n'
         # mutmut's wall timeout is 15 × the tests' clean time; on a shared machine a starved run would be a "timeout".
         "timeout_multiplier = 60.0\n"
         'pytest_add_cli_args = ["-p", "no:cacheprovider", "-k", "not parallel"]\n'

@@ -1,5 +1,4 @@
-"""Why a known-task run stops improving: how its learned policy's episodes end, and how well its world model
-predicts those ends.
+"""Open question, when the CartPole check fails: how do the learned policy's episodes end, and does the model see it?
 
 Reads one run directory of ``benchmarks/learning_known_task.py`` (its final checkpoint: weights and replay) and
 prints, for sampled and for greedy actions, each episode's length and why it ended (for CartPole-v1: the cart
@@ -10,7 +9,7 @@ predicts it 15 imagined steps ahead; and for CartPole-v1, ĉ and the critic's va
 the centre, the critic's value moving outward against inward, and the policy fitted as linear state feedback
 (its gains' signs against those of a controller that keeps the cart centred).
 
-    python benchmarks/known_task_diagnosis.py runs/known/CartPole-v1/seed0 [--episodes 8]
+    python benchmarks/diagnostics/known_task_diagnosis.py runs/known/CartPole-v1/seed0 [--episodes 8]
 """
 
 from __future__ import annotations
@@ -24,6 +23,8 @@ from typing import Any
 import torch
 import yaml
 
+from embody.analysis.policy import feedback_gains
+
 
 def cart_off_track(obs: torch.Tensor) -> torch.Tensor:
     """CartPole-v1's rule: the episode ends when the cart is more than 2.4 from the centre (obs[..., 0])."""
@@ -31,14 +32,6 @@ def cart_off_track(obs: torch.Tensor) -> torch.Tensor:
 
 
 CARTPOLE_DIMS = ("x", "ẋ", "θ", "θ̇")
-
-
-def feedback_gains(state: torch.Tensor, logit: torch.Tensor) -> torch.Tensor:
-    """Least-squares fit logit ≈ state·g + g0 → (g..., g0). On CartPole-v1 a balancing controller that also
-    keeps the cart centred (LQR) pushes right for positive x, ẋ, θ and θ̇ alike: pushing away from the centre
-    first tilts the pole towards it. A negative x gain centres the cart at first and lets it drift off later."""
-    a = torch.cat([state.double(), torch.ones(len(state), 1, dtype=torch.float64)], 1)
-    return torch.linalg.lstsq(a, logit.double().unsqueeze(1)).solution.squeeze(1)
 
 
 def why(task: str, length: int, final: torch.Tensor, limit: int) -> str:
@@ -65,7 +58,7 @@ def prediction_errors(
     ``context`` filtered steps, then of its predictions each of ``ahead`` steps further on from the real actions
     alone (prior samples), over (N, T) slices without a reset inside. An unstable system (CartPole's pole) lets
     even a perfect model's small filtering error grow along such an open-loop prediction."""
-    from embody.agents.dreamerv2.world_model import State
+    from embody.agents.dreamerv2.rssm import State
 
     first = torch.zeros(obs.shape[:2], dtype=torch.bool)
     first[:, 0] = True
