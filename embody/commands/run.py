@@ -92,8 +92,23 @@ def run(args: argparse.Namespace) -> int:
           f"{summary['updates']} updates, {summary['steps_per_second']:.1f} steps/s")  # fmt: skip
     if curve is not None:
         print(f"learning curve: {curve}")
+    if learned := learning_summary(run, recipe.train.prefill_episodes):
+        print(learned)
     print(f"run directory: {run_dir} (next: embody eval {run_dir}; embody analyze {run_dir} -o report)")
     return 0
+
+
+def learning_summary(run: RunDir, prefill_episodes: int) -> str | None:
+    """The random policy's mean return (the prefill episodes) against the last greedy evaluation's, in a line."""
+    from embody.analysis.rundata import read_metrics
+
+    metrics = read_metrics(run.metrics) if run.metrics.is_file() else {}
+    evals = read_metrics(run.eval_log) if run.eval_log.is_file() else {}
+    random_returns = metrics.get("return", [])[:prefill_episodes]
+    if not len(random_returns) or not len(evals.get("return", [])):
+        return None
+    return (f"return: random policy {random_returns.mean():.1f} (mean of the {len(random_returns)} prefill "
+            f"episodes); greedy policy {evals['return'][-1]:.1f} (evaluation at env step {evals['env_step'][-1]:.0f})")
 
 
 def write_learning_curve(run: RunDir) -> Path | None:
