@@ -38,20 +38,42 @@ PACKAGES = {
 }
 STEPS, EPISODE = 300, 100
 TINY = [
-    "--size", "tiny", "--steps", str(STEPS), "--no-progress",
-    "--set", "observation={type: state}", "--set", f"control.episode_steps={EPISODE}",
-    "--set", "train.prefill_episodes=1", "--set", "train.train_ratio=8", "--set", "train.checkpoint_every=300",
-    "--set", "train.eval_every=300", "--set", "train.log_every=100", "--set", "agent.batch_size=4",
-    "--set", "agent.batch_length=20", "--set", "train.torch_threads=1", "--set", "train.replay_capacity=1000", "--set", "agent.compile=false",
-]  # fmt: skip
+    "--size",
+    "tiny",
+    "--steps",
+    str(STEPS),
+    "--no-progress",
+    "--set",
+    "observation={type: state}",
+    "--set",
+    f"control.episode_steps={EPISODE}",
+    "--set",
+    "train.prefill_episodes=1",
+    "--set",
+    "train.train_ratio=8",
+    "--set",
+    "train.checkpoint_every=300",
+    "--set",
+    "train.eval_every=300",
+    "--set",
+    "train.log_every=100",
+    "--set",
+    "agent.batch_size=4",
+    "--set",
+    "agent.batch_length=20",
+    "--set",
+    "train.torch_threads=1",
+    "--set",
+    "train.replay_capacity=1000",
+    "--set",
+    "agent.compile=false",
+]
 
 
 def _run(args: list[str], env: dict[str, str], timeout: int = 300) -> subprocess.CompletedProcess[str]:
     """Run a command; fail with its output if it fails."""
     proc = subprocess.run(args, env=env, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
-    assert proc.returncode == 0, (
-        f"{' '.join(args)} -> {proc.returncode}\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
-    )
+    assert proc.returncode == 0, f"{' '.join(args)} -> {proc.returncode}\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
     return proc
 
 
@@ -75,12 +97,22 @@ def env(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
     # venv bundles 65) pip's isolated build fetches one, as CI's own `pip install -e .` does.
     isolation = ["--no-build-isolation"] if _setuptools_version() >= (68,) else []
     for package in PACKAGES:
-        source = shutil.copytree(PLUGINS / package, root / package,
-                                 ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))  # fmt: skip
-        _run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", *isolation, "--target", str(site),
-              str(source)], dict(os.environ))  # fmt: skip
+        source = shutil.copytree(
+            PLUGINS / package, root / package, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__")
+        )
+        _run(
+            [sys.executable, "-m", "pip", "install", "-q", "--no-deps", *isolation, "--target", str(site), str(source)],
+            dict(os.environ),
+        )
     path = [str(site), str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]
     return dict(os.environ, PYTHONPATH=os.pathsep.join(path), MUJOCO_GL="egl", OMP_NUM_THREADS="1")
+
+
+@pytest.mark.parametrize("package", list(PACKAGES))
+def test_embody_check_passes_on_the_plugin_recipe(env: dict[str, str], package: str) -> None:
+    """The physics acceptance bars a plugin author runs: the drop and 10 x 500 random actions on level and -5°."""
+    proc = _embody("check", str(PLUGINS / package / PACKAGES[package][2]), env=env)
+    assert "every bar met" in proc.stdout and "| drop: restitution |" in proc.stdout, proc.stdout
 
 
 @pytest.fixture(scope="module")
@@ -135,9 +167,7 @@ def test_run_trains_the_plugin_recipe(work: dict, package: str) -> None:
         assert (run / file).is_file(), file
     resolved = yaml.safe_load((run / "recipe.resolved.yaml").read_text())
     assert resolved["name"] == run_name
-    types = (
-        [resolved["body"]["type"]] if kind == "body" else [a["type"] for a in resolved["actuators"].values()]
-    )
+    types = [resolved["body"]["type"]] if kind == "body" else [a["type"] for a in resolved["actuators"].values()]
     assert name in types
     rows = _rows(run / "metrics.csv")
     assert [int(r["env_step"]) for r in rows] == [EPISODE, 2 * EPISODE, 3 * EPISODE]
@@ -171,8 +201,5 @@ def test_analyze_reports_both_plugin_recipes(work: dict) -> None:
     assert (report / "report.html").is_file() and (report / "learning_curves.png").is_file()
     # The human-reference table lists each body's declared angles: the telescopic legs have a hip and no ankle.
     assert "| telescopic_walk | walking | hip | **none: not compared**" in text
-    assert (
-        "| telescopic_walk | walking | ankle |" not in text
-        and "| telescopic_walk | walking | knee |" not in text
-    )
+    assert "| telescopic_walk | walking | ankle |" not in text and "| telescopic_walk | walking | knee |" not in text
     assert "| passive_sea_hip | walking | ankle | human_walking_ankle_fukuchi2018.csv" in text
