@@ -30,11 +30,13 @@ def gait_episode(
     steps: int = STEPS,
     duty: float = 0.6,
     seed: int = 0,
+    one_foot: bool = False,
 ) -> dict[str, np.ndarray]:
     """One episode: a periodic gait of `period` s blended with a joint-space random walk (order 1 = periodic).
 
     Right contact is on for the first `duty` of each cycle (strikes at multiples of `period`), left half a
-    cycle later. Every actuator (2) draws a constant |power| W, half of it positive work.
+    cycle later (never, with `one_foot`: a hop). Every actuator (2) draws a constant |power| W, half of it
+    positive work. The per-substep gait record follows the contacts, 1.2 body weights per loaded foot at peak.
     """
     rng = np.random.default_rng(seed)
     t = np.arange(steps) * DT
@@ -48,9 +50,12 @@ def gait_episode(
     angles = order * periodic + (1.0 - order) * walk  # hip, knee, foot angle (ankle + toe) of each side
     foot = np.radians(8.0) * np.sin(2 * np.pi * phase + 0.5)
     # The planar biped's joints, per side: hip, knee, ankle, toe; its foot angle is ankle + toe.
-    joints = np.stack([angles[:, 0], angles[:, 1], angles[:, 2] - foot, foot,
-                       angles[:, 3], angles[:, 4], angles[:, 5] - foot, foot], axis=1)  # fmt: skip
-    contacts = np.stack([phase < duty, ((phase + 0.5) % 1.0) < duty], axis=1)
+    joints = np.stack(
+        [angles[:, 0], angles[:, 1], angles[:, 2] - foot, foot, angles[:, 3], angles[:, 4], angles[:, 5] - foot, foot],
+        axis=1,
+    )
+    contacts = np.stack([phase < duty, (((phase + 0.5) % 1.0) < duty) & (not one_foot)], axis=1)
+    loaded = contacts.sum(1).astype(float)
     x = speed * t
     work_abs = np.full((steps, 2), power * DT)
     return {
@@ -61,6 +66,9 @@ def gait_episode(
         "work_abs": work_abs,
         "work_pos": work_abs / 2,
         "contacts": contacts,
+        "foot_load": contacts.astype(float),
+        "flight": (loaded == 0).astype(float)[:, None],
+        "grf": np.stack([loaded / 2, 1.2 * loaded, 1.2 * loaded], axis=1),
         "reward": np.full(steps, 0.8),
         "action": rng.integers(0, 24, size=steps),
     }
@@ -73,7 +81,9 @@ def _write_losses(tb_dir: Path, tags: list[str], n: int) -> None:
     writer = EventFileWriter(str(tb_dir))
     for step in range(n):
         values = [summary_pb2.Summary.Value(tag=tag, simple_value=10.0 / (1 + step) + i) for i, tag in enumerate(tags)]
-        writer.add_event(event_pb2.Event(wall_time=time.time(), step=step * 1000, summary=summary_pb2.Summary(value=values)))
+        writer.add_event(
+            event_pb2.Event(wall_time=time.time(), step=step * 1000, summary=summary_pb2.Summary(value=values))
+        )
     writer.close()
 
 
@@ -88,6 +98,7 @@ def make_run(
     loss_tags: tuple[str, ...] = ("train/rec_loss", "train/reward_loss", "train/kl_loss", "train/kl"),
     slope_speed: dict[float, float] | None = None,
     media: bool = True,
+    one_foot: bool = False,
 ) -> Path:
     """Write `root/<body>_<gait>/seed<seed>/` with recipe, metrics, episodes, TensorBoard losses and eval/."""
     name = f"{body}_{'walk' if target < 2 else 'run'}"
@@ -97,17 +108,41 @@ def make_run(
     rows = []
     for ep in range(n_episodes):
         order = min(1.0, ep / (n_episodes - 2))
-        data = gait_episode(period, target * order, energy_w, order=order, seed=seed * 100 + ep)
+        data = gait_episode(period, target * order, energy_w, order=order, seed=seed * 100 + ep, one_foot=one_foot)
         data["env_step"] = np.int64((ep + 1) * STEPS)
         np.savez(run / "episodes" / f"ep{ep:06d}.npz", **data)
         # Passive starts lower and rises later than torque, as in the paper's Fig. 3; seeds differ a little.
-        ret = float(400 * order ** (2.0 if body == "passive" else 0.5) - 100 * (body == "passive") * (1 - order) - 20 * seed)
-        rows.append([(ep + 1) * STEPS, ep, ret, ret, 0.0, data["work_abs"].sum() / 1e3,
-                     data["work_pos"].sum() / 1e3, data["root"][-1, 0], STEPS])
+        ret = float(
+            400 * order ** (2.0 if body == "passive" else 0.5) - 100 * (body == "passive") * (1 - order) - 20 * seed
+        )
+        rows.append(
+            [
+                (ep + 1) * STEPS,
+                ep,
+                ret,
+                ret,
+                0.0,
+                data["work_abs"].sum() / 1e3,
+                data["work_pos"].sum() / 1e3,
+                data["root"][-1, 0],
+                STEPS,
+            ]
+        )
     with (run / "metrics.csv").open("w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(["env_step", "episode", "return", "forward_velocity", "pelvis_height", "energy_kj",
-                         "positive_work_kj", "distance", "length"])
+        writer.writerow(
+            [
+                "env_step",
+                "episode",
+                "return",
+                "forward_velocity",
+                "pelvis_height",
+                "energy_kj",
+                "positive_work_kj",
+                "distance",
+                "length",
+            ]
+        )
         writer.writerows(rows)
     _write_losses(run / "tb", list(loss_tags), n=20)
     summary = []
@@ -115,11 +150,13 @@ def make_run(
         folder = run / "eval" / slope_name(slope)
         folder.mkdir(parents=True)
         for ep in range(2):
-            data = gait_episode(period, speed, energy_w, seed=seed * 1000 + ep)
+            data = gait_episode(period, speed, energy_w, seed=seed * 1000 + ep, one_foot=one_foot)
             np.savez(folder / f"ep{ep:03d}.npz", **data)
             summary.append([slope, ep, *episode_summary(data).values()])
     with (run / "eval" / "summary.csv").open("w", newline="") as fh:
-        csv.writer(fh).writerows([["slope", "episode", "distance", "energy_kj", "positive_work_kj", "return"], *summary])
+        csv.writer(fh).writerows(
+            [["slope", "episode", "distance", "energy_kj", "positive_work_kj", "return"], *summary]
+        )
     if media:
         frames = _blob_frames(40, seed)
         np.savez(run / "eval" / "frames_slope+0.npz", frames=frames)

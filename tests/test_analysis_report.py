@@ -31,6 +31,7 @@ def report(tmp_path_factory):
         energy_w=1200.0,
         loss_tags=("loss/reconstruction", "loss/reward", "train/actor_loss"),
         slope_speed={-5: 0.4, -3: 0.9, 0: 1.5, 3: 1.1},
+        one_foot=True,
     )
     out = root / "report"
     assert main(["analyze", str(passive), str(torque), "-o", str(out)]) == 0
@@ -84,6 +85,15 @@ def test_report_holds_every_table_and_the_numbers(report):
     assert "<table" in (report / "report.html").read_text()
 
 
+def test_the_gait_labels_name_the_walk_and_the_hop(report):
+    """Each run's level-ground eval episodes labelled from their gait record, with the rule written out."""
+    markdown = (report / "report.md").read_text()
+    assert "## Gait labels" in markdown and "hop: one foot makes under 30 % of the strikes" in markdown
+    rows = {line.split("|")[1].strip(): line.split("|")[3].strip() for line in markdown.splitlines()
+            if line.startswith(("| passive_walk | seed0 |", "| torque_walk | seed1 |"))}  # fmt: skip
+    assert rows == {"passive_walk": "walk", "torque_walk": "hop"}
+
+
 def test_final_episodes_recur_more_than_the_first(report):
     markdown = (report / "report.md").read_text()
     row = next(line for line in markdown.splitlines() if line.startswith("| passive_walk | passive | 1 |"))
@@ -102,12 +112,7 @@ def test_run_without_eval_and_with_user_reference(tmp_path):
     rows = "\n".join(f"{p},{20 * np.cos(np.pi * p / 50):.3f},4.0" for p in range(101))
     ref.write_text("# lab data\ncycle_pct,hip_mean,hip_std\n" + rows + "\n")
     out = tmp_path / "report"
-    assert (
-        main(
-            ["analyze", str(tmp_path / "passive_walk"), "-o", str(out), "--human-reference", f"walking={ref}"]
-        )
-        == 0
-    )
+    assert main(["analyze", str(tmp_path / "passive_walk"), "-o", str(out), "--human-reference", f"walking={ref}"]) == 0
     markdown = (out / "report.md").read_text()
     assert f"| passive_walk | walking | hip | {ref} |" in markdown
     assert "| passive_walk | walking | knee | **none: not compared**" in markdown
