@@ -16,24 +16,18 @@ and the page is rewritten after every seed, so partial results are there as soon
 from __future__ import annotations
 
 import argparse
-import csv
-import json
 import os
 import platform
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 
-from embody.analysis.gait import LABEL_RULE, RUN, WALK, episode_gait
-from embody.analysis.rundata import load_npz
+from embody.analysis.gait import LABEL_RULE
+from embody.analysis.results import SeedRow, comparison_bars, seed_row, seed_table
 from embody.recipe import load
 from embody.rundir import RunDir
-from embody.sim.compose import build
-from embody.sim.contacts import body_weight
 
 ROOT = Path(__file__).resolve().parents[1]
 WALK_PRESETS = {"passive": "presets/state/passive_walk.yaml", "torque": "presets/state/torque_walk.yaml"}
@@ -41,24 +35,6 @@ RUN_PRESETS = {"passive": "presets/state/passive_run.yaml", "torque": "presets/s
 SLOPES = ["-5", "-3", "0", "3"]
 EVAL_EPISODES = 5
 PAPER_KJ = {"walk": (17.0, 63.6), "run": (16.5, 154.9)}  # passive, torque: the paper's energy per 25 s
-# The issue's bars for a walking seed, and for the comparison.
-BARS = {"return": 100.0, "distance_m": 10.0, "upright": 0.9, "strike_share": 0.3, "alternation": 0.8}
-RATIO = (0.17, 0.45)  # energy ratio passive / torque of the seed means
-
-
-@dataclass
-class Row:
-    """One seed's greedy level-ground evaluation."""
-
-    body: str
-    seed: int
-    values: dict[str, float]
-    label: str
-
-    def walks(self) -> bool:
-        """Every bar of a walking seed, the gait label walk or run included."""
-        v = self.values
-        return self.label in (WALK, RUN) and all(v[k] >= bar for k, bar in BARS.items())
 
 
 def sweep_commands(args: argparse.Namespace, presets: dict[str, str], seeds: list[int]) -> list[list[str]]:
@@ -89,88 +65,6 @@ def _evaluate(run: RunDir) -> None:
     subprocess.run(cmd, cwd=ROOT, check=True, env=_env(), stdout=subprocess.DEVNULL)
 
 
-def _row(run: RunDir, body: str, seed: int) -> Row:
-    """The level-ground greedy evaluation of a run, from its eval files."""
-    recipe = load(run.recipe)
-    with run.eval_summary.open(newline="") as fh:
-        rows = [r for r in csv.DictReader(fh) if float(r["slope"]) == 0]
-    episodes = [load_npz(p) for p in run.eval_slopes()[0.0]]
-    gaits = [g for e in episodes if (g := episode_gait(e, recipe.control.dt)) is not None]
-    labels = [g.label for g in gaits]
-    weight = body_weight(build(recipe.model_copy(update={"observation": recipe.observation.model_copy(
-        update={"type": "state"})})).model)  # fmt: skip
-    energy = np.mean([float(r["energy_kj"]) for r in rows])
-    distance = np.mean([float(r["distance"]) for r in rows])
-    done = json.loads(run.done.read_text())
-    values = {
-        "return": float(np.mean([float(r["return"]) for r in rows])),
-        "distance_m": float(distance),
-        "upright": float(np.mean([g.upright for g in gaits])),
-        "energy_kj": float(energy),
-        "positive_work_kj": float(np.mean([float(r["positive_work_kj"]) for r in rows])),
-        "cot": float(energy * 1000 / (weight * distance)) if distance > 0 else float("nan"),
-        "strikes_r": float(np.mean([g.strikes_r for g in gaits])),
-        "strikes_l": float(np.mean([g.strikes_l for g in gaits])),
-        "strike_share": float(np.nanmean([g.strike_share for g in gaits])),
-        "alternation": float(np.nan_to_num(np.nanmean([g.alternation for g in gaits]))),
-        "flight": float(np.mean([g.flight for g in gaits])),
-        "grf_median": float(np.nanmedian([g.peak_grf_median for g in gaits])),
-        "grf_p99": float(np.nanmax([g.peak_grf_p99 for g in gaits])),
-        "train_min": float(done.get("train_seconds", float("nan"))) / 60,
-    }
-    return Row(body, seed, values, max(set(labels), key=labels.count))
-
-
-COLUMNS = [("return", "greedy return", ".1f"), ("distance_m", "distance in 25 s (m)", ".1f"),
-           ("upright", "upright", ".2f"), ("energy_kj", "Σ\\|F·v\\|dt (kJ)", ".2f"),
-           ("positive_work_kj", "positive work (kJ)", ".2f"), ("cot", "cost of transport", ".2f"),
-           ("strikes_r", "strikes R", ".0f"), ("strikes_l", "strikes L", ".0f"),
-           ("alternation", "alternation", ".2f"), ("flight", "flight", ".2f"),
-           ("grf_median", "peak vGRF per stride, median (BW)", ".2f"), ("grf_p99", "p99 (BW)", ".2f"),
-           ("train_min", "training (min)", ".0f")]  # fmt: skip
-
-
-def table(rows: list[Row]) -> str:
-    """One row per seed, then mean ± sd per body."""
-    head = "| body | seed | gait | " + " | ".join(c[1] for c in COLUMNS) + " |"
-    lines = [head, "|" + "---|" * (len(COLUMNS) + 3)]
-    for r in rows:
-        cells = [f"{r.values[k]:{f}}" for k, _, f in COLUMNS]
-        lines.append(f"| {r.body} | {r.seed} | {r.label} | " + " | ".join(cells) + " |")
-    for body in dict.fromkeys(r.body for r in rows):
-        mine = [r for r in rows if r.body == body]
-        cells = []
-        for k, _, f in COLUMNS:
-            v = np.array([r.values[k] for r in mine])
-            cells.append(f"{np.nanmean(v):{f}} ± {np.nanstd(v, ddof=1) if len(v) > 1 else 0.0:{f}}")
-        walks = sum(r.walks() for r in mine)
-        lines.append(f"| **{body}** | mean ± sd of {len(mine)} | {walks}/{len(mine)} walk | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
-
-
-def bars(rows: list[Row]) -> list[str]:
-    """The comparison's bars, each with its measured value and pass or MISS."""
-    out = []
-    for body in ("passive", "torque"):
-        mine = [r for r in rows if r.body == body]
-        if mine:
-            walks = sum(r.walks() for r in mine)
-            out.append(f"- {body}: {walks} of {len(mine)} seeds walk by every bar "
-                       f"({'pass' if walks >= 2 else 'MISS'}: at least 2 of 3)")  # fmt: skip
-    walking = [r for r in rows if r.walks()]
-    if walking:
-        med = max(r.values["grf_median"] for r in walking)
-        p99 = max(r.values["grf_p99"] for r in walking)
-        out.append(f"- peak vertical force of the walking seeds: median ≤ {med:.2f} BW (bar 2.5), p99 ≤ {p99:.2f} BW "
-                   f"(bar 4): {'pass' if med <= 2.5 and p99 <= 4 else 'MISS'}")  # fmt: skip
-    means = {b: np.mean([r.values["energy_kj"] for r in rows if r.body == b]) for b in ("passive", "torque")}
-    if all(np.isfinite(list(means.values()))):
-        ratio = means["passive"] / means["torque"]
-        out.append(f"- energy ratio passive / torque of the seed means: {ratio:.2f} (bar {RATIO[0]}-{RATIO[1]}; the "
-                   f"paper 17.0 / 63.6 = 0.27): {'pass' if RATIO[0] <= ratio <= RATIO[1] else 'MISS'}")  # fmt: skip
-    return out
-
-
 def _cpu() -> str:
     try:
         model = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if "model name" in line)
@@ -179,7 +73,7 @@ def _cpu() -> str:
         return platform.processor() or "unknown CPU"
 
 
-def write_page(args: argparse.Namespace, walk: list[Row], run: list[Row], wall_min: float) -> Path:
+def write_page(args: argparse.Namespace, walk: list[SeedRow], run: list[SeedRow], wall_min: float) -> Path:
     page = args.results / "walking.md"
     lines = [
         "# Walking and running from state: the paper's comparison on a 2-core CPU",
@@ -192,15 +86,15 @@ def write_page(args: argparse.Namespace, walk: list[Row], run: list[Row], wall_m
         "",
         "## Walking (1.5 m/s)",
         "",
-        table(walk) if walk else "No walking seed has finished yet.",
+        seed_table(walk) if walk else "No walking seed has finished yet.",
         "",
-        *bars(walk),
+        *comparison_bars(walk),
         "",
         f"The paper: {PAPER_KJ['walk'][0]} ± 2.2 (passive) against {PAPER_KJ['walk'][1]} ± 4.1 kJ (torque) per 25 s.",
         "",
         "## Running (2.5 m/s)",
         "",
-        table(run) if run else "No running seed has finished yet.",
+        seed_table(run) if run else "No running seed has finished yet.",
         "",
         f"The paper: {PAPER_KJ['run'][0]} ± 2.8 (passive) against {PAPER_KJ['run'][1]} ± 6.5 kJ (torque).",
         "",
@@ -235,8 +129,8 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     args.results.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    walk: list[Row] = []
-    running: list[Row] = []
+    walk: list[SeedRow] = []
+    running: list[SeedRow] = []
     for presets, seed in plan:
         [cmd] = sweep_commands(args, presets, [seed])
         print("$", " ".join(cmd), flush=True)
@@ -244,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
         for body, preset in presets.items():
             run = _run_dir(args, preset, seed)
             _evaluate(run)
-            (walk if presets is WALK_PRESETS else running).append(_row(run, body, seed))
+            (walk if presets is WALK_PRESETS else running).append(seed_row(run, body, seed))
         finished = [str(r.path) for p, s in plan for r in [_run_dir(args, v, s) for v in p.values()]
                     if r.done.exists() and r.eval_summary.exists()]  # fmt: skip
         report = args.results / "walking"

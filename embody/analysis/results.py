@@ -1,0 +1,125 @@
+"""Results as a paper reports its trials: one row per seed of a run's greedy level-ground evaluation, mean ± sd
+per body, and the comparison's bars. The benchmarks that train from state and from pixels write their pages
+with these.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from embody.analysis.gait import RUN, WALK, episode_gait
+from embody.analysis.rundata import load_npz
+from embody.recipe import load
+from embody.rundir import RunDir
+
+# A walking seed's bars, and the comparison's.
+BARS = {"return": 100.0, "distance_m": 10.0, "upright": 0.9, "strike_share": 0.3, "alternation": 0.8}
+RATIO = (0.17, 0.45)  # energy ratio passive / torque of the seed means (the paper: 17.0 / 63.6 = 0.27)
+GRF_MEDIAN, GRF_P99 = 2.5, 4.0  # [body weights] peak vertical force per stride of a walking seed
+
+
+@dataclass
+class SeedRow:
+    """One seed's greedy level-ground evaluation."""
+
+    body: str
+    seed: int
+    values: dict[str, float]
+    label: str
+
+    def walks(self) -> bool:
+        """Every bar of a walking seed, the gait label walk or run included."""
+        v = self.values
+        return self.label in (WALK, RUN) and all(v[k] >= bar for k, bar in BARS.items())
+
+
+
+
+def seed_row(run: RunDir, body: str, seed: int) -> SeedRow:
+    """The level-ground greedy evaluation of a finished, evaluated run."""
+    recipe = load(run.recipe)
+    with run.eval_summary.open(newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if float(r["slope"]) == 0]
+    episodes = [load_npz(p) for p in run.eval_slopes()[0.0]]
+    gaits = [g for e in episodes if (g := episode_gait(e, recipe.control.dt)) is not None]
+    labels = [g.label for g in gaits]
+    done = json.loads(run.done.read_text())
+
+    def mean(column: str) -> float:
+        cells = [float(r[column]) for r in rows if r.get(column, "") != ""]
+        return float(np.mean(cells)) if cells else float("nan")
+
+    values = {
+        "return": mean("return"),
+        "distance_m": mean("distance"),
+        "upright": float(np.mean([g.upright for g in gaits])),
+        "energy_kj": mean("energy_kj"),
+        "positive_work_kj": mean("positive_work_kj"),
+        "cot": mean("cot"),
+        "strikes_r": float(np.mean([g.strikes_r for g in gaits])),
+        "strikes_l": float(np.mean([g.strikes_l for g in gaits])),
+        "strike_share": float(np.nan_to_num(np.nanmean([g.strike_share for g in gaits]))),
+        "alternation": float(np.nan_to_num(np.nanmean([g.alternation for g in gaits]))),
+        "flight": float(np.mean([g.flight for g in gaits])),
+        "grf_median": float(np.nanmedian([g.peak_grf_median for g in gaits])),
+        "grf_p99": float(np.nanmax([g.peak_grf_p99 for g in gaits])),
+        "train_min": float(done.get("train_seconds", float("nan"))) / 60,
+    }
+    return SeedRow(body, seed, values, max(set(labels), key=labels.count))
+
+
+COLUMNS = [("return", "greedy return", ".1f"), ("distance_m", "distance in 25 s (m)", ".1f"),
+           ("upright", "upright", ".2f"), ("energy_kj", "Σ\\|F·v\\|dt (kJ)", ".2f"),
+           ("positive_work_kj", "positive work (kJ)", ".2f"), ("cot", "cost of transport", ".2f"),
+           ("strikes_r", "strikes R", ".0f"), ("strikes_l", "strikes L", ".0f"),
+           ("alternation", "alternation", ".2f"), ("flight", "flight", ".2f"),
+           ("grf_median", "peak vGRF per stride, median (BW)", ".2f"), ("grf_p99", "p99 (BW)", ".2f"),
+           ("train_min", "training (min)", ".0f")]  # fmt: skip
+
+
+def seed_table(rows: list[SeedRow]) -> str:
+    """One row per seed, then mean ± sd per body with how many seeds walk."""
+    head = "| body | seed | gait | " + " | ".join(c[1] for c in COLUMNS) + " |"
+    lines = [head, "|" + "---|" * (len(COLUMNS) + 3)]
+    for r in rows:
+        cells = [f"{r.values[k]:{f}}" for k, _, f in COLUMNS]
+        lines.append(f"| {r.body} | {r.seed} | {r.label} | " + " | ".join(cells) + " |")
+    for body in dict.fromkeys(r.body for r in rows):
+        mine = [r for r in rows if r.body == body]
+        cells = []
+        for k, _, f in COLUMNS:
+            v = np.array([r.values[k] for r in mine])
+            sd = np.nanstd(v, ddof=1) if np.isfinite(v).sum() > 1 else 0.0
+            cells.append(f"{np.nanmean(v) if np.isfinite(v).any() else float('nan'):{f}} ± {sd:{f}}")
+        walks = sum(r.walks() for r in mine)
+        lines.append(f"| **{body}** | mean ± sd of {len(mine)} | {walks}/{len(mine)} walk | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def comparison_bars(rows: list[SeedRow]) -> list[str]:
+    """The comparison's bars, each with its measured value and pass or MISS."""
+    out = []
+    for body in ("passive", "torque"):
+        mine = [r for r in rows if r.body == body]
+        if mine:
+            walks = sum(r.walks() for r in mine)
+            out.append(f"- {body}: {walks} of {len(mine)} seeds walk by every bar "
+                       f"({'pass' if walks >= 2 else 'MISS'}: at least 2 of 3)")  # fmt: skip
+    walking = [r for r in rows if r.walks()]
+    if walking:
+        med = max(r.values["grf_median"] for r in walking)
+        p99 = max(r.values["grf_p99"] for r in walking)
+        ok = med <= GRF_MEDIAN and p99 <= GRF_P99
+        out.append(f"- peak vertical force of the walking seeds: median ≤ {med:.2f} BW (bar {GRF_MEDIAN}), "
+                   f"p99 ≤ {p99:.2f} BW (bar {GRF_P99}): {'pass' if ok else 'MISS'}")  # fmt: skip
+    means = {b: [r.values["energy_kj"] for r in rows if r.body == b] for b in ("passive", "torque")}
+    if all(means.values()):
+        ratio = float(np.mean(means["passive"]) / np.mean(means["torque"]))
+        ok = RATIO[0] <= ratio <= RATIO[1]
+        out.append(f"- energy ratio passive / torque of the seed means: {ratio:.2f} (bar {RATIO[0]}-{RATIO[1]}; "
+                   f"the paper 17.0 / 63.6 = 0.27): {'pass' if ok else 'MISS'}")  # fmt: skip
+    return out

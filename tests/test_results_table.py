@@ -1,0 +1,38 @@
+"""The results page's rows: mean ± sd over seeds, walking seeds counted by every bar, the comparison's bars."""
+
+from __future__ import annotations
+
+from embody.analysis.results import BARS, SeedRow, comparison_bars, seed_table
+
+WALKING = {**BARS, "return": 300.0, "distance_m": 30.0, "upright": 1.0, "energy_kj": 20.0, "positive_work_kj": 10.0,
+           "cot": 0.3, "strikes_r": 30.0, "strikes_l": 30.0, "flight": 0.0, "grf_median": 1.3, "grf_p99": 2.0,
+           "train_min": 90.0}  # fmt: skip
+
+
+def row(body: str, seed: int, label: str = "walk", **values: float) -> SeedRow:
+    return SeedRow(body, seed, {**WALKING, **values}, label)
+
+
+def test_a_hop_or_a_short_walk_is_not_a_walking_seed() -> None:
+    assert row("torque", 0).walks()
+    assert not row("torque", 0, label="hop").walks()  # whatever its return
+    assert not row("torque", 0, distance_m=9.9).walks()
+    assert not row("torque", 0, alternation=0.79).walks()
+
+
+def test_the_table_has_each_seed_and_the_mean_and_sd() -> None:
+    rows = [row("passive", 0, energy_kj=10.0), row("passive", 1, energy_kj=14.0, label="hop")]
+    text = seed_table(rows)
+    assert "| passive | 0 | walk | 300.0 | 30.0 |" in text and "| passive | 1 | hop |" in text
+    assert "| **passive** | mean ± sd of 2 | 1/2 walk |" in text and "| 12.00 ± 2.83 |" in text
+
+
+def test_the_bars_fail_where_the_paper_s_comparison_would() -> None:
+    rows = [row("passive", s, energy_kj=17.0) for s in range(3)] + [row("torque", s, energy_kj=64.0) for s in range(3)]
+    bars = comparison_bars(rows)
+    assert "passive: 3 of 3 seeds walk by every bar (pass" in bars[0]
+    assert bars[-1].startswith("- energy ratio passive / torque of the seed means: 0.27") and bars[-1].endswith("pass")
+    equal = comparison_bars([row("passive", 0, energy_kj=50.0), row("torque", 0, energy_kj=50.0, label="hop")])
+    assert "torque: 0 of 1 seeds walk" in equal[1] and "MISS" in equal[1]
+    assert equal[-1].startswith("- energy ratio passive / torque of the seed means: 1.00") and "MISS" in equal[-1]
+    assert "MISS" in comparison_bars([row("passive", 0, grf_median=3.0)])[1]
