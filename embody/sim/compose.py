@@ -36,6 +36,8 @@ class Composed:
     components: list[Component] = field(default_factory=list)
     # Called with (model, data) before every physics substep, e.g. to switch a slack wire's damping off.
     substep_hooks: list[Callable[[mujoco.MjModel, mujoco.MjData], None]] = field(default_factory=list)
+    # sensordata addresses of the ground's net force (x, y, z) on each side's foot geoms, and on the whole body
+    ground_force: dict[str, list[int]] = field(default_factory=dict)
 
     def before_substep(self, data: mujoco.MjData) -> None:
         """Run the components' per-substep hooks; whoever steps the model calls this before each mj_step."""
@@ -168,6 +170,27 @@ def _stand(model: mujoco.MjModel, body: Body, terrain: Terrain, parts: BodyParts
     return data.qpos.copy()
 
 
+GROUND_FORCE = "ground_force"
+_FORCE_NETFORCE = [2, 3, 1]  # MuJoCo contact sensor: data = force, reduce = net force, one result
+
+
+def _ground_sensors(spec: mujoco.MjSpec, parts: BodyParts, ground: str) -> None:
+    """MuJoCo contact sensors of the ground's net force on each foot geom and on the whole body, so the
+    simulation reads the gait's forces from sensordata every substep instead of decoding each contact."""
+    pairs = [(f"{GROUND_FORCE}:{g}", mujoco.mjtObj.mjOBJ_GEOM, g) for side in SIDES for g in parts.feet[side]]
+    for name, objtype, obj in [*pairs, (f"{GROUND_FORCE}:{parts.root}", mujoco.mjtObj.mjOBJ_XBODY, parts.root)]:
+        spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=objtype, objname=obj,
+                        reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=ground, intprm=_FORCE_NETFORCE)  # fmt: skip
+
+
+def _sensor_addresses(model: mujoco.MjModel, parts: BodyParts) -> dict[str, list[int]]:
+    """Each side's foot sensors and the whole body's (key: the root body), as sensordata addresses."""
+    def adr(name: str) -> int:
+        return int(model.sensor_adr[model.sensor(f"{GROUND_FORCE}:{name}").id])
+
+    return {**{side: [adr(g) for g in parts.feet[side]] for side in SIDES}, parts.root: [adr(parts.root)]}
+
+
 def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
     """Compile the spec; MuJoCo's refusal (a recipe no model can honour) is a RecipeError."""
     try:
@@ -192,6 +215,7 @@ def build(recipe: BaseModel) -> Composed:
     for component in components:
         component.after_compile(spec, model, data)
     spec.add_key(name="stand", qpos=stand.tolist())
+    _ground_sensors(spec, built.parts, built.terrain.ground)
     model = _compile(spec)
     levels = [
         ActuatorLevels(
@@ -206,4 +230,5 @@ def build(recipe: BaseModel) -> Composed:
     for component in components:
         component.bind(model)
     hooks = [c.before_substep for c in components if type(c).before_substep is not Component.before_substep]
-    return Composed(spec, model, actions, built.rewards, built.terrain, built.parts, components, hooks)
+    forces = _sensor_addresses(model, built.parts)
+    return Composed(spec, model, actions, built.rewards, built.terrain, built.parts, components, hooks, forces)

@@ -24,29 +24,6 @@ def normal_forces(model: mujoco.MjModel, data: mujoco.MjData, contacts: np.ndarr
     return out
 
 
-def vertical_forces(
-    model: mujoco.MjModel, data: mujoco.MjData, ground: int, side_of_geom: np.ndarray, sides: int
-) -> tuple[np.ndarray, float]:
-    """The ground's vertical (world z) push on each side's feet and on the whole body in this state [N].
-
-    `side_of_geom` maps a geom id to its foot's side index, or -1 for a geom that is not a foot. MuJoCo's contact
-    normal points from geom1 to geom2, so the ground pushes its partner along +normal when it is geom1."""
-    feet, total = np.zeros(sides), 0.0
-    n, contact = data.ncon, data.contact
-    if n == 0:
-        return feet, total
-    g1, g2, rows, frames = contact.geom1[:n], contact.geom2[:n], contact.efc_address[:n], contact.frame[:n]
-    wrench = np.zeros(6)
-    for i in np.flatnonzero(((g1 == ground) | (g2 == ground)) & (rows >= 0)):
-        mujoco.mj_contactForce(model, data, int(i), wrench)
-        fz = float(wrench[:3] @ frames[i, 2::3]) * (1.0 if g1[i] == ground else -1.0)
-        total += fz
-        side = side_of_geom[g2[i] if g1[i] == ground else g1[i]]
-        if side >= 0:
-            feet[side] += fz
-    return feet, total
-
-
 def body_weight(model: mujoco.MjModel) -> float:
     """The whole model's weight [N]."""
     return float(model.body_subtreemass[0]) * -float(model.opt.gravity[2])

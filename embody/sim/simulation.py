@@ -16,7 +16,7 @@ from embody.components import SIDES
 from embody.errors import PhysicsError
 from embody.rewards.base import StepState, weighted_sum
 from embody.sim.compose import CAMERA, RIG, Composed, build
-from embody.sim.contacts import body_weight, ground_contacts, vertical_forces
+from embody.sim.contacts import body_weight, ground_contacts
 
 LOADED = 0.01  # a foot carrying more than this share of the body weight is loaded
 FORCE_WINDOW_S = 0.01  # the moving average of the vertical ground force, as force plates are filtered
@@ -67,13 +67,18 @@ class Simulation:
         self._ground = m.geom(self.composed.terrain.ground).id
         self._rig = m.body_mocapid[m.body(RIG).id]
         self._feet = {s: np.array([m.geom(g).id for g in parts.feet[s]]) for s in SIDES}
-        self._side_of_geom = np.full(m.ngeom, -1)
+        # The z rows of the ground-force sensors: each side's foot geoms, then the whole body; sides sum by matrix.
+        forces = self.composed.ground_force
+        self._force_z = np.array([a + 2 for side in SIDES for a in forces[side]] + [forces[parts.root][0] + 2])
+        self._by_side = np.zeros((len(SIDES), self._force_z.size - 1))
+        col = 0
         for i, side in enumerate(SIDES):
-            self._side_of_geom[self._feet[side]] = i
+            self._by_side[i, col : col + len(forces[side])] = 1.0
+            col += len(forces[side])
         self._weight = body_weight(m)
-        self._window = np.zeros(max(1, round(FORCE_WINDOW_S / m.opt.timestep)))  # last substeps' force [BW]
-        self._loads = np.zeros((self.substeps, len(SIDES)))  # per substep, reused [BW]
-        self._force = np.zeros((self.substeps, 2))  # summed vertical force and its moving average [BW]
+        window = max(1, round(FORCE_WINDOW_S / m.opt.timestep))
+        self._tail = np.zeros(window - 1)  # the previous step's last summed forces, for the moving average [BW]
+        self._raw = np.zeros((self.substeps, self._force_z.size))  # per substep, reused: the sensors' z [N]
         self._renderer = None
         self._video: dict[tuple[int, int], mujoco.Renderer] = {}
         obs = recipe.observation
@@ -116,7 +121,7 @@ class Simulation:
         for component in self.composed.components:
             component.on_reset(m, d)
         mujoco.mj_forward(m, d)
-        self._window[:] = 0.0
+        self._tail[:] = 0.0
         self.t = 0
         return self._observe()
 
@@ -127,6 +132,7 @@ class Simulation:
         x0 = d.qpos[self._x]
         power = self._power
         before, damped = self.composed.before_substep, self._damped
+        raw, force_z = self._raw, self._force_z
         for i in range(self.substeps):
             before(d)
             # Power lost in the dampers at this substep's velocities: joint (servo viscosity, springs' dampers,
@@ -136,7 +142,7 @@ class Simulation:
             # actuator_force/velocity come from the same forward pass, so F·v is the power of that substep.
             np.multiply(d.actuator_force, d.actuator_velocity, out=power[i])
             damped[i, 1] = np.dot(m.tendon_damping, np.square(d.ten_velocity)) if m.ntendon else 0.0
-            self._ground_load(i)
+            raw[i] = d.sensordata[force_z]
         dt = m.opt.timestep
         work_abs, work_pos = np.abs(power).sum(0) * dt, np.maximum(power, 0.0).sum(0) * dt
         self.t += 1
@@ -187,24 +193,22 @@ class Simulation:
                 f"physics diverged at control step {self.t} of the episode (t = {d.time:.3f} s): {what}"
             )
 
-    def _ground_load(self, i: int) -> None:
-        """Record substep `i`'s vertical ground force on each foot and on the body, in body weights."""
-        feet, total = vertical_forces(self.model, self.data, self._ground, self._side_of_geom, len(SIDES))
-        self._loads[i] = feet / self._weight
-        window = self._window
-        window[:-1] = window[1:]
-        window[-1] = total / self._weight
-        self._force[i] = window[-1], window.mean()
-
     def _gait(self) -> dict[str, np.ndarray]:
         """The step's gait record from its substeps: each foot's loaded share, the share with no foot loaded, and
-        the summed vertical ground force's mean, peak and peak of its 10 ms moving average [body weights]."""
-        loaded = self._loads > LOADED
-        force = self._force
+        the summed vertical ground force's mean, peak and peak of its 10 ms moving average [body weights].
+
+        MuJoCo's contact sensors give the force on the ground, so the body's is its opposite."""
+        z = self._raw / -self._weight
+        loaded = z[:, :-1] @ self._by_side.T > LOADED
+        total = z[:, -1]
+        history = np.concatenate([self._tail, total])
+        width = self._tail.size + 1
+        moving = np.convolve(history, np.full(width, 1.0 / width), mode="valid")
+        self._tail[:] = history[len(history) - self._tail.size :]
         return {
             "foot_load": loaded.mean(0),
             "flight": np.array([(~loaded.any(1)).mean()]),
-            "grf": np.array([force[:, 0].mean(), force[:, 0].max(), force[:, 1].max()]),
+            "grf": np.array([total.mean(), total.max(), moving.max()]),
         }
 
     def _contacts(self) -> np.ndarray:
