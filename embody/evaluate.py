@@ -1,8 +1,10 @@
 """Evaluate a trained run: its final policy, trained on level ground, on each slope (the paper's Fig. 8).
 
 Writes RUN_DIR/eval/: slope{angle:+g}/ep{n:03d}.npz trajectories, summary.csv (slope, episode, distance,
-energy_kj, positive_work_kj, return, and the gait metrics and label of `embody.analysis.gait`), frames for the snapshot strip, the world model's open-loop predictions,
-and with `video` an mp4 per slope.
+energy_kj, positive_work_kj, return, the gait metrics and label of `embody.analysis.gait`, and the limit cycle's
+max |Floquet multiplier|, section count and cost of transport of `embody.analysis.stability`), frames for the
+snapshot strip, the world model's open-loop predictions, and with `video` an mp4 per slope. Each episode file
+also holds the body's `mass` [kg], which the cost of transport needs.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 import torch
 
 from embody.analysis.gait import episode_gait
+from embody.analysis.stability import stability_row
 from embody.analysis.summary import episode_summary
 from embody.envs.keys import observation_key
 from embody.envs.torchrl import make_env
@@ -74,10 +77,12 @@ def evaluate(
         for n in range(episodes):
             every = (1 if video else SNAPSHOT_EVERY if angle == 0 else None) if n == 0 else None
             ep, frames = _episode(env, agent, obs_key, every)
-            arrays = ep.arrays(env.control_dt)
+            arrays = {**ep.arrays(env.control_dt), "mass": np.float64(env.sim.model.body_subtreemass[0])}
             np.savez_compressed(folder / f"ep{n:03d}.npz", **arrays)
             metrics = episode_gait(arrays, env.control_dt)
-            rows.append({"slope": angle, "episode": n, **episode_summary(arrays), **(metrics.row() if metrics else {})})
+            gait_row = metrics.row() if metrics else {}
+            rows.append({"slope": angle, "episode": n, **episode_summary(arrays), **gait_row,
+                         **stability_row(arrays, env.control_dt)})  # fmt: skip
             if video and n == 0:
                 write_video(np.stack(frames), run.slope_video(angle), fps=round(1 / env.control_dt), scale=1)
             if angle == 0 and n == 0:

@@ -18,6 +18,7 @@ from embody.rundir import slope_name
 
 DT = 0.05
 STEPS = 500
+MASS = 40.0  # [kg], the body mass eval episodes carry for the cost of transport
 
 PRESETS = Path(__file__).resolve().parents[1] / "presets"
 
@@ -31,12 +32,15 @@ def gait_episode(
     duty: float = 0.6,
     seed: int = 0,
     one_foot: bool = False,
+    stride_decay: float | None = None,
 ) -> dict[str, np.ndarray]:
     """One episode: a periodic gait of `period` s blended with a joint-space random walk (order 1 = periodic).
 
     Right contact is on for the first `duty` of each cycle (strikes at multiples of `period`), left half a
     cycle later (never, with `one_foot`: a hop). Every actuator (2) draws a constant |power| W, half of it
     positive work. The per-substep gait record follows the contacts, 1.2 body weights per loaded foot at peak.
+    With `stride_decay` ρ, the gait angles of right-foot cycle k are offset by δ_k = ρ·δ_{k−1} + N(0, 0.02 rad):
+    a perturbed limit cycle whose return map has the one multiplier ρ.
     """
     rng = np.random.default_rng(seed)
     t = np.arange(steps) * DT
@@ -48,6 +52,12 @@ def gait_episode(
     periodic = np.concatenate([right, left], axis=1)
     walk = np.cumsum(rng.normal(0.0, 0.05, size=(steps, 6)), axis=0)
     angles = order * periodic + (1.0 - order) * walk  # hip, knee, foot angle (ankle + toe) of each side
+    if stride_decay is not None:
+        cycle = (t / period).astype(int)  # the same t / period as the phase, so offsets change at the strikes
+        offsets = np.zeros(cycle[-1] + 1)
+        for k, kick in enumerate(rng.normal(0.0, 0.02, offsets.size)[1:], start=1):
+            offsets[k] = stride_decay * offsets[k - 1] + kick
+        angles = angles + offsets[cycle, None]
     foot = np.radians(8.0) * np.sin(2 * np.pi * phase + 0.5)
     # The planar biped's joints, per side: hip, knee, ankle, toe; its foot angle is ankle + toe.
     joints = np.stack(
@@ -71,6 +81,7 @@ def gait_episode(
         "grf": np.stack([loaded / 2, 1.2 * loaded, 1.2 * loaded], axis=1),
         "reward": np.full(steps, 0.8),
         "action": rng.integers(0, 24, size=steps),
+        "mass": np.float64(MASS),
     }
 
 
@@ -99,8 +110,10 @@ def make_run(
     slope_speed: dict[float, float] | None = None,
     media: bool = True,
     one_foot: bool = False,
+    stride_decay: float | None = None,
 ) -> Path:
-    """Write `root/<body>_<gait>/seed<seed>/` with recipe, metrics, episodes, TensorBoard losses and eval/."""
+    """Write `root/<body>_<gait>/seed<seed>/` with recipe, metrics, episodes, TensorBoard losses and eval/
+    (whose episodes carry `stride_decay`)."""
     name = f"{body}_{'walk' if target < 2 else 'run'}"
     run = root / name / f"seed{seed}"
     (run / "episodes").mkdir(parents=True)
@@ -150,7 +163,8 @@ def make_run(
         folder = run / "eval" / slope_name(slope)
         folder.mkdir(parents=True)
         for ep in range(2):
-            data = gait_episode(period, speed, energy_w, seed=seed * 1000 + ep, one_foot=one_foot)
+            data = gait_episode(period, speed, energy_w, seed=seed * 1000 + ep, one_foot=one_foot,
+                                stride_decay=stride_decay)  # fmt: skip
             np.savez(folder / f"ep{ep:03d}.npz", **data)
             summary.append([slope, ep, *episode_summary(data).values()])
     with (run / "eval" / "summary.csv").open("w", newline="") as fh:

@@ -32,10 +32,16 @@ def report(tmp_path_factory):
         loss_tags=("loss/reconstruction", "loss/reward", "train/actor_loss"),
         slope_speed={-5: 0.4, -3: 0.9, 0: 1.5, 3: 1.1},
         one_foot=True,
+        stride_decay=0.5,
     )
     out = root / "report"
     assert main(["analyze", str(passive), str(torque), "-o", str(out)]) == 0
     return out
+
+
+def _section(markdown: str, title: str) -> list[str]:
+    """The lines of one `## title` section of the report."""
+    return markdown.split(f"## {title}\n")[1].split("\n## ")[0].splitlines()
 
 
 def _assert_valid_png(path):
@@ -89,9 +95,26 @@ def test_the_gait_labels_name_the_walk_and_the_hop(report):
     """Each run's level-ground eval episodes labelled from their gait record, with the rule written out."""
     markdown = (report / "report.md").read_text()
     assert "## Gait labels" in markdown and "hop: one foot makes under 30 % of the strikes" in markdown
-    rows = {line.split("|")[1].strip(): line.split("|")[3].strip() for line in markdown.splitlines()
+    rows = {line.split("|")[1].strip(): line.split("|")[3].strip() for line in _section(markdown, "Gait labels")
             if line.startswith(("| passive_walk | seed0 |", "| torque_walk | seed1 |"))}  # fmt: skip
     assert rows == {"passive_walk": "walk", "torque_walk": "hop"}
+
+
+def test_the_stability_table_finds_the_perturbed_cycle_and_the_cost_of_transport(report):
+    """The torque run's eval angles are offset by δ_k = 0.5·δ_{k−1} + noise each 0.45 s cycle (9 control steps, so
+    the section's phase never drifts): one varying direction, multiplier 0.5. Sections: 55 right-foot strikes in
+    25 s less the 2 of the transient, in 2 episodes. CoT = 2 × 1200 W × 25 s / (40 kg × 9.81 × 37.425 m) = 4.09
+    (passive, 300 W: 1.02)."""
+    markdown = (report / "report.md").read_text()
+    lines = _section(markdown, "Limit-cycle stability")
+    assert "| group | run | sections | dimension | max \\|multiplier\\| | stable | cost of transport |" in lines
+    rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[3:-1]] for line in lines
+            if line.startswith(("| passive_walk | seed0 |", "| torque_walk | seed1 |"))}  # fmt: skip
+    sections, dimension, largest, stable, cot = rows["torque_walk"]
+    assert (sections, dimension, stable, cot) == ("106", "1", "yes", "4.09 ± 0.00")
+    assert float(largest) == pytest.approx(0.5, abs=0.15)
+    assert rows["passive_walk"][0] == "130" and rows["passive_walk"][-1] == "1.02 ± 0.00"
+    assert "<td>max &#124;multiplier&#124;</td><td>stable</td>" in (report / "report.html").read_text()
 
 
 def test_final_episodes_recur_more_than_the_first(report):

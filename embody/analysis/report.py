@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from embody.analysis import curves, energy, gait, human, limit_cycles, media, slopes, style
+from embody.analysis import curves, energy, gait, human, limit_cycles, media, slopes, stability, style
 from embody.analysis.bands import Band
 from embody.analysis.rundata import Run, find_runs, load_npz, read_losses
 from embody.rundir import RunDir
@@ -293,6 +293,38 @@ def _energy(rep: _Report, groups: dict[str, list[Run]]) -> None:
         rep.md.append(energy.damping_table_markdown(damped))
 
 
+def _stability(rep: _Report, groups: dict[str, list[Run]]) -> None:
+    rep.section(
+        "Limit-cycle stability",
+        "Poincaré section at each right-foot touchdown of a run's level-ground eval episodes: pelvis height and ẋ, "
+        "the joint angles and their rates over one control step, interpolated back to the touchdown. Fixed point: "
+        "the mean section after each episode's first 2; Floquet multipliers: the eigenvalues of the return map "
+        "fitted by least squares in the z-scored principal components that hold 99 % of the sections' spread "
+        "(docs/stability.md). Stable: every |multiplier| < 1. Cost of transport Σ|P|·dt / (m·g·d), mean ± sd "
+        "over the episodes.",
+    )
+    rows = []
+    for name, runs in groups.items():
+        for run in runs:
+            eps = [e for e in map(load_npz, run.eval_slopes().get(0, [])) if stability.SECTION_KEYS <= e.keys()]
+            if not eps:
+                rep.missing.append(f"{name}: {run.path.name} has no level-ground eval episode with joint angles, "
+                                   "root and foot load, no limit-cycle stability")  # fmt: skip
+                continue
+            if not all("mass" in e for e in eps):
+                rep.missing.append(f"{name}: {run.path.name}'s eval episodes carry no body mass, no cost of transport "
+                                   "(evaluate again)")  # fmt: skip
+            found = stability.return_map([stability.episode_sections(e, run.episode_dt(e)) for e in eps])
+            fitted = found.dimension > 0
+            rows.append([name, run.path.name, found.sections, found.dimension,
+                         f"{found.max_multiplier:.2f}" if fitted else "—",
+                         ("yes" if found.stable else "no") if fitted else "— (too few sections that vary)",
+                         _pm([stability.episode_cot(e) for e in eps])])  # fmt: skip
+    if rows:
+        headers = ["group", "run", "sections", "dimension", "max \\|multiplier\\|", "stable", "cost of transport"]
+        rep.md.append(_table(headers, rows))
+
+
 def _slopes(rep: _Report, groups: dict[str, list[Run]]) -> None:
     rep.section(
         "Slopes",
@@ -404,6 +436,7 @@ def write_report(run_dirs: Sequence[str | Path], out_dir: str | Path, human_refe
     _gait(rep, groups, human_reference)
     _gait_labels(rep, groups)
     _energy(rep, groups)
+    _stability(rep, groups)
     _slopes(rep, groups)
     _world_model(rep, groups)
     rep.section("Missing data", "\n".join("- " + m for m in rep.missing) or "Nothing missing.")

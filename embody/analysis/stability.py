@@ -7,12 +7,13 @@ returns to the cycle, shrinking by |multiplier| per stride along each eigendirec
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from embody.analysis.gait import foot_strikes
+from embody.analysis.slopes import distance
 
 G = 9.81  # [m/s²]
 MIN_SPREAD = 1e-9  # a section coordinate that varies less than this carries no perturbation to fit
@@ -44,7 +45,10 @@ def touchdown_sections(state: np.ndarray, strikes: np.ndarray, loaded: np.ndarra
     return points[np.isfinite(points).all(axis=1)]
 
 
-def episode_sections(episode: dict[str, np.ndarray], dt: float, foot: int = 0) -> np.ndarray:
+SECTION_KEYS = frozenset({"joint_angles", "root", "foot_load"})
+
+
+def episode_sections(episode: Mapping[str, np.ndarray], dt: float, foot: int = 0) -> np.ndarray:
     """Touchdown sections of `foot` (0: right) of an episode with `joint_angles`, `root` and `foot_load`."""
     load = episode["foot_load"][:, foot]
     state = gait_state(episode["joint_angles"], episode["root"], dt)
@@ -105,3 +109,22 @@ def cost_of_transport(energy_j: float, mass_kg: float, distance_m: float) -> flo
     if not distance_m > 0:
         return float("nan")
     return float(energy_j / (mass_kg * G * distance_m))
+
+
+def episode_cot(episode: Mapping[str, np.ndarray]) -> float:
+    """The episode's cost of transport from Σ|P|·dt (the energy compared with the paper), its `mass` and its
+    distance; NaN for an episode recorded without its mass."""
+    if not {"work_abs", "mass", "root"} <= episode.keys():
+        return float("nan")
+    return cost_of_transport(float(np.sum(episode["work_abs"])), float(episode["mass"]), distance(episode["root"]))
+
+
+def stability_row(episode: Mapping[str, np.ndarray], dt: float) -> dict[str, float]:
+    """An episode's summary columns: the max |multiplier| of its right-foot return map, its section count and
+    its cost of transport (NaN and 0 for an episode without the arrays they need)."""
+    found = return_map([episode_sections(episode, dt)]) if SECTION_KEYS <= episode.keys() else None
+    return {
+        "stability_max_multiplier": found.max_multiplier if found else float("nan"),
+        "stability_sections": found.sections if found else 0,
+        "cot": episode_cot(episode),
+    }
