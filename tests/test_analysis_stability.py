@@ -3,9 +3,14 @@ real MuJoCo episode through the whole chain."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 from presets_sim import simulation
+from synthetic_runs import make_run
 
 from embody.analysis.gait import foot_strikes
 from embody.analysis.stability import (
@@ -139,3 +144,19 @@ def test_an_open_loop_passive_gait_has_finite_multipliers_and_a_sane_fixed_point
     height, speed, angles = found.fixed_point[0], found.fixed_point[1], found.fixed_point[2 : 2 + n_joints]
     assert 0.3 < height < 1.2 and 0.0 < speed < 3.0
     assert (np.abs(angles) < np.pi).all()
+
+
+def test_the_benchmark_prints_each_episode_and_the_pooled_multipliers(tmp_path: Path) -> None:
+    """A synthetic run whose eval cycles are perturbed with multiplier 0.5 (see synthetic_runs.gait_episode)."""
+    run = make_run(tmp_path, "torque", 1.5, 1, period=0.45, energy_w=1200.0, n_episodes=3, media=False,
+                   one_foot=True, stride_decay=0.5)  # fmt: skip
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "limit_cycle_stability.py"
+    out = subprocess.run([sys.executable, str(script), str(run)], capture_output=True, text=True, timeout=120,
+                         check=True).stdout  # fmt: skip
+    lines = out.splitlines()
+    assert lines[0].endswith("(torque_walk): 2 level-ground eval episodes")
+    assert [line.split()[0] for line in lines[2:5]] == ["ep000", "ep001", "all"]
+    _, sections, dim, largest, stable, cot = lines[4].split()
+    assert (sections, dim, stable, cot) == ("106", "1", "yes", "4.086")  # 60 kJ / (40 kg · 9.81 · 37.425 m)
+    assert float(largest) == pytest.approx(0.5, abs=0.15)
+    assert lines[5].startswith("  multipliers (all): +0.")
