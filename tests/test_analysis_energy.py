@@ -29,15 +29,21 @@ def test_energy_from_work_sums_steps_and_actuators():
 
 
 def test_table_has_paper_values_and_ratio():
-    passive = [energy.EpisodeEnergy(15.0, 8.0), energy.EpisodeEnergy(19.0, 9.0)]
-    torque = [energy.EpisodeEnergy(60.0, 30.0), energy.EpisodeEnergy(68.0, 34.0)]
-    rows = [energy.energy_row("passive_walk", 1.5, "passive", passive),
-            energy.energy_row("torque_walk", 1.5, "torque", torque)]
-    assert rows[0].abs_kj == pytest.approx((17.0, np.std([15.0, 19.0], ddof=1)))
-    table = energy.energy_table_markdown(rows)
-    assert "17.0 ± 4.7" in table and "63.6 ± 20.0" in table
-    assert f"| {17.0 / 64.0:.2f} |" in table
-    assert "compared with paper" in table
+    # Measured means 12 and 24 kJ (ratio 0.50), far from the paper's 17.0 and 63.6 (ratio 17.0 / 63.6 = 0.27), so
+    # a table that printed the paper's figures in the measured columns would fail.
+    passive = [energy.EpisodeEnergy(10.0, 5.0), energy.EpisodeEnergy(14.0, 7.0)]
+    torque = [energy.EpisodeEnergy(20.0, 10.0), energy.EpisodeEnergy(28.0, 14.0)]
+    rows = [
+        energy.energy_row("passive_walk", 1.5, "passive", passive),
+        energy.energy_row("torque_walk", 1.5, "torque", torque),
+    ]
+    assert rows[0].abs_kj == pytest.approx((12.0, np.std([10.0, 14.0], ddof=1)))
+    table = energy.energy_table_markdown(rows).splitlines()
+    sd = np.std([10.0, 14.0], ddof=1)  # 2.83; the torque runs' is twice it
+    assert f"| passive_walk | 1.5 | passive | 2 | 12.0 ± {sd:.1f} | 6.0 ± {sd / 2:.1f} | 17.0 ± 4.7 |" in table
+    assert f"| torque_walk | 1.5 | torque | 2 | 24.0 ± {2 * sd:.1f} | 12.0 ± {sd:.1f} | 63.6 ± 20.0 |" in table
+    assert "| passive/torque ratio | 1.5 | | | 0.50 | | 0.27 |" in table  # measured 12 / 24, then the paper's
+    assert "compared with paper" in table[0]
 
 
 def test_episode_summary_matches_the_contract_columns():

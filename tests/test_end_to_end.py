@@ -23,12 +23,34 @@ from embody.recipe import load
 from embody.sim.simulation import Simulation
 
 TINY = [
-    "--size", "tiny", "--steps", "200", "--no-progress",
-    "--set", "control.episode_steps=50", "--set", "train.prefill_episodes=2", "--set", "train.train_ratio=8",
-    "--set", "train.checkpoint_every=100", "--set", "train.eval_every=100", "--set", "train.log_every=50",
-    "--set", "agent.batch_size=4", "--set", "agent.batch_length=20", "--set", "train.torch_threads=1",
-    "--set", "train.replay_capacity=2000", "--set", "agent.compile=false",
-]  # fmt: skip
+    "--size",
+    "tiny",
+    "--steps",
+    "200",
+    "--no-progress",
+    "--set",
+    "control.episode_steps=50",
+    "--set",
+    "train.prefill_episodes=2",
+    "--set",
+    "train.train_ratio=8",
+    "--set",
+    "train.checkpoint_every=100",
+    "--set",
+    "train.eval_every=100",
+    "--set",
+    "train.log_every=50",
+    "--set",
+    "agent.batch_size=4",
+    "--set",
+    "agent.batch_length=20",
+    "--set",
+    "train.torch_threads=1",
+    "--set",
+    "train.replay_capacity=2000",
+    "--set",
+    "agent.compile=false",
+]
 RUN_FILES = ["recipe.resolved.yaml", "meta.json", "metrics.csv", "eval.csv", "learning_curve.png", "DONE"]
 EPISODE_KEYS = {"joint_angles", "angles", "root", "work_abs", "work_pos", "contacts", "reward", "action"}
 
@@ -103,9 +125,7 @@ def test_metrics_energy_is_the_work_mujoco_did_in_that_episode(runs: dict[str, P
     for a in first["action"]:
         d.ctrl[:] = sim.composed.actions.control(int(a))
         for _ in range(substeps):
-            sim.composed.before_substep(
-                d
-            )  # the components' physics hooks (slack wires), as the simulation runs them
+            sim.composed.before_substep(d)  # the components' physics hooks (slack wires), as the simulation runs them
             v = d.qvel[dofs].copy()
             mujoco.mj_step(m, d)  # its forward pass, at velocity v, computed qfrc_actuator
             power = d.qfrc_actuator[dofs] * v
@@ -142,8 +162,9 @@ def test_eval_and_analyze(runs: dict[str, Path], tmp_path: Path, capsys: pytest.
         assert table in text, table
     # The energy table's measured column is the mean of each run's level-ground eval episodes, summed here from
     # their npz files (whose work the replay test below ties to MuJoCo); the paper's column stands beside it.
-    for (name, run), (body, paper) in zip(runs.items(), (("passive", "17.0 ± 4.7"), ("torque", "63.6 ± 20.0")),
-                                          strict=True):  # fmt: skip
+    for (name, run), (body, paper) in zip(
+        runs.items(), (("passive", "17.0 ± 4.7"), ("torque", "63.6 ± 20.0")), strict=True
+    ):
         eps = [np.load(f) for f in sorted((run / "eval" / "slope+0").glob("ep*.npz"))]
         assert len(eps) == 2
         abs_kj = np.mean([e["work_abs"].sum() / 1000 for e in eps])
@@ -167,16 +188,15 @@ def test_sigkill_then_resume_with_embody_run(tmp_path: Path) -> None:
     run = tmp_path / "passive_walk" / "seed0"
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     t0 = time.time()
-    while not (run / "checkpoints" / "latest").exists():
+    while not (run / "checkpoints" / "latest").exists():  # the first periodic checkpoint, at 50 of 250 steps
         assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
-        assert time.time() - t0 < 300
+        assert time.time() - t0 < 600
         time.sleep(0.05)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
+    assert not (run / "DONE").exists(), "the run finished before the kill: raise --steps"
     root = run / "checkpoints"
-    at_ckpt = torch.load(root / (root / "latest").read_text().strip() / "state.pt", weights_only=False)[
-        "counters"
-    ]
+    at_ckpt = torch.load(root / (root / "latest").read_text().strip() / "state.pt", weights_only=False)["counters"]
     resumed = subprocess.run(cmd, capture_output=True, timeout=600)
     assert resumed.returncode == 0, resumed.stderr.decode()[-3000:]
     rows = _rows(run / "metrics.csv")

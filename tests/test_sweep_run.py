@@ -26,10 +26,19 @@ from embody.rundir import RunDir
 from embody.sweep.local import GpuPool, visible_gpus
 
 TINY = [
-    "observation={type: state}", "control.episode_steps=50", "train.prefill_episodes=1", "train.train_ratio=4",
-    "train.checkpoint_every=50", "train.eval_every=0", "train.log_every=50", "agent.batch_size=4",
-    "agent.batch_length=10", "train.torch_threads=1", "train.replay_capacity=2000", "agent.compile=false",
-]  # fmt: skip
+    "observation={type: state}",
+    "control.episode_steps=50",
+    "train.prefill_episodes=1",
+    "train.train_ratio=4",
+    "train.checkpoint_every=50",
+    "train.eval_every=0",
+    "train.log_every=50",
+    "agent.batch_size=4",
+    "agent.batch_length=10",
+    "train.torch_threads=1",
+    "train.replay_capacity=2000",
+    "agent.compile=false",
+]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT), "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
 
 
@@ -40,9 +49,7 @@ def _importable(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("OMP_NUM_THREADS", "1")
 
 
-def _sweep_file(
-    tmp_path: Path, seeds: list[int], grid: dict | None = None, slurm: dict | None = None
-) -> Path:
+def _sweep_file(tmp_path: Path, seeds: list[int], grid: dict | None = None, slurm: dict | None = None) -> Path:
     data = {"recipes": [str(PRESETS / "passive_walk.yaml")], "seeds": seeds, "set": TINY, "grid": grid or {}}
     if slurm:
         data["slurm"] = slurm
@@ -61,9 +68,7 @@ def _rows(run: Path) -> list[dict[str, str]]:
 
 
 def _most_at_once(intervals: list[tuple[float, float]]) -> int:
-    events = sorted(
-        [(s, 1) for s, _ in intervals] + [(e, -1) for _, e in intervals], key=lambda x: (x[0], x[1])
-    )
+    events = sorted([(s, 1) for s, _ in intervals] + [(e, -1) for _, e in intervals], key=lambda x: (x[0], x[1]))
     running = most = 0
     for _, change in events:
         running += change
@@ -116,8 +121,9 @@ def test_two_sweeps_over_the_same_run_train_it_once(tmp_path: Path) -> None:
         "--steps",
         "50",
     ]
-    sweeps = [subprocess.Popen(argv, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-              for _ in range(2)]  # fmt: skip
+    sweeps = [
+        subprocess.Popen(argv, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) for _ in range(2)
+    ]
     printed = [p.communicate(timeout=180)[0] for p in sweeps]
     assert [p.returncode for p in sweeps] == [0, 0], printed
     run = out / "passive_walk" / "seed0"
@@ -125,9 +131,7 @@ def test_two_sweeps_over_the_same_run_train_it_once(tmp_path: Path) -> None:
     assert codes.count(0) == 1 and set(codes) <= {0, 2}, codes  # trained once; any other start exited 2
     assert [int(r["episode"]) for r in _rows(run)] == [0]
     other = ("left to another process", "finished by another process", "running as PID", "finished, skipped")
-    assert sum(any(o in p for o in other) for p in printed) == 1, (
-        printed
-    )  # one sweep left the run to the other
+    assert sum(any(o in p for o in other) for p in printed) == 1, printed  # one sweep left the run to the other
 
 
 def test_gpus_go_to_the_least_loaded(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -152,8 +156,24 @@ def test_ray_runs_two_jobs_as_tasks(tmp_path: Path) -> None:
     sweep, out = _sweep_file(tmp_path, [0, 1]), tmp_path / "runs"
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
-        code = main(["sweep", str(sweep), "--out", str(out), "--size", "tiny", "--steps", "50",
-                     "--executor", "ray", "--cpus-per-job", "1", "--retries", "0"])  # fmt: skip
+        code = main(
+            [
+                "sweep",
+                str(sweep),
+                "--out",
+                str(out),
+                "--size",
+                "tiny",
+                "--steps",
+                "50",
+                "--executor",
+                "ray",
+                "--cpus-per-job",
+                "1",
+                "--retries",
+                "0",
+            ]
+        )
     finally:
         ray.shutdown()
     assert code == 0
@@ -167,8 +187,26 @@ def test_ray_runs_two_jobs_as_tasks(tmp_path: Path) -> None:
 def test_slurm_path_runs_through_submitits_local_executor(tmp_path: Path) -> None:
     pytest.importorskip("submitit", reason="the slurm extra is not installed: pip install -e '.[slurm]'")
     sweep, out = _sweep_file(tmp_path, [0, 1]), tmp_path / "runs"
-    code = main(["sweep", str(sweep), "--out", str(out), "--size", "tiny", "--steps", "50",
-                 "--executor", "slurm", "--slurm-cluster", "local", "--jobs", "2", "--time", "10"])  # fmt: skip
+    code = main(
+        [
+            "sweep",
+            str(sweep),
+            "--out",
+            str(out),
+            "--size",
+            "tiny",
+            "--steps",
+            "50",
+            "--executor",
+            "slurm",
+            "--slurm-cluster",
+            "local",
+            "--jobs",
+            "2",
+            "--time",
+            "10",
+        ]
+    )
     assert code == 0
     launchers = set()
     for k in (0, 1):
@@ -194,12 +232,25 @@ def test_slurm_batch_script_takes_flags_over_the_sweep_files_section(
     monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
     slurm = {"partition": "gpu-long", "time": 30, "cpus_per_job": 3}
     sweep, out = _sweep_file(tmp_path, [0, 1, 2], slurm=slurm), tmp_path / "runs"
-    code = main(["sweep", str(sweep), "--out", str(out), "--executor", "slurm", "--jobs", "2",
-                 "--time", "720", "--gpus-per-job", "1"])  # fmt: skip
+    code = main(
+        [
+            "sweep",
+            str(sweep),
+            "--out",
+            str(out),
+            "--executor",
+            "slurm",
+            "--jobs",
+            "2",
+            "--time",
+            "720",
+            "--gpus-per-job",
+            "1",
+        ]
+    )
     assert code == 0
     script = captured.read_text()
-    for line in ("--partition=gpu-long", "--time=720", "--gpus-per-node=1", "--cpus-per-task=3",
-                 "--array=0-2%2"):  # fmt: skip
+    for line in ("--partition=gpu-long", "--time=720", "--gpus-per-node=1", "--cpus-per-task=3", "--array=0-2%2"):
         assert f"#SBATCH {line}\n" in script, line
     assert "job 4242" in capsys.readouterr().out
     assert not (out / "passive_walk" / "seed0").exists()  # nothing ran: the fake sbatch only kept the script
@@ -207,7 +258,7 @@ def test_slurm_batch_script_takes_flags_over_the_sweep_files_section(
     assert "SLURM gives whole GPUs" in capsys.readouterr().err
 
 
-def _wait(condition, proc: subprocess.Popen, what: str, timeout: float = 120) -> None:
+def _wait(condition, proc: subprocess.Popen, what: str, timeout: float = 600) -> None:
     t0 = time.time()
     while not condition():
         assert proc.poll() is None, f"exited {proc.returncode} before {what}"
@@ -228,13 +279,21 @@ def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
         RunDir(out / "passive_walk_steps50" / "seed0"),
         RunDir(out / "passive_walk_steps300" / "seed0"),
     )
-    proc = subprocess.Popen([sys.executable, "-m", "embody", *argv], env=ENV, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "embody", *argv], env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
     killed = []
     for _ in range(2):  # the first kill is retried (resuming), the second uses up --retries 1
-        _wait(lambda: (long.checkpoints / "latest").exists() and runlock.holder(long.lock) is not None
-              and runlock.holder(long.lock).pid not in killed
-              and _checkpoint_step(long) > max([s for _, s in killed], default=0), proc, "checkpoint")  # fmt: skip
+        _wait(
+            lambda: (
+                (long.checkpoints / "latest").exists()
+                and runlock.holder(long.lock) is not None
+                and runlock.holder(long.lock).pid not in killed
+                and max([s for _, s in killed], default=0) < _checkpoint_step(long) < 300
+            ),
+            proc,
+            "periodic checkpoint",
+        )  # the final one (300) would let the job finish before the kill
         killed.append((runlock.holder(long.lock).pid, _checkpoint_step(long)))
         if len(killed) == 1:
             first_episode = long.episode(0).stat().st_mtime_ns  # a fresh start would delete and rewrite it
@@ -269,21 +328,35 @@ def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
 
 # The lock that `embody run` takes.
 
-RUN = [sys.executable, "-m", "embody", "run", str(PRESETS / "passive_walk.yaml"), "--size", "tiny", "--no-progress",
-       *[a for s in TINY for a in ("--set", s)]]  # fmt: skip
+RUN = [
+    sys.executable,
+    "-m",
+    "embody",
+    "run",
+    str(PRESETS / "passive_walk.yaml"),
+    "--size",
+    "tiny",
+    "--no-progress",
+    *[a for s in TINY for a in ("--set", s)],
+]
 
 
-HOLD = "import sys; from pathlib import Path; from embody import runlock\nwith runlock.hold(Path(sys.argv[1])):\n    print('held', flush=True); sys.stdin.read()"
+HOLD = (
+    "import sys; from pathlib import Path; from embody import runlock\n"
+    "with runlock.hold(Path(sys.argv[1])):\n    print('held', flush=True); sys.stdin.read()"
+)
 
 
 def test_a_second_embody_run_on_a_run_in_use_exits_2_naming_the_holder(tmp_path: Path) -> None:
     run = RunDir(tmp_path / "passive_walk" / "seed0")
-    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(run.lock)], env=ENV, stdin=subprocess.PIPE,
-                              stdout=subprocess.PIPE, text=True)  # fmt: skip
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLD, str(run.lock)], env=ENV, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+    )
     try:
         assert holder.stdout.readline() == "held\n"  # the lock `embody run` takes, held by another process
-        second = subprocess.run([*RUN, "--out", str(tmp_path), "--steps", "50"], env=ENV, capture_output=True,
-                                text=True, timeout=120)  # fmt: skip
+        second = subprocess.run(
+            [*RUN, "--out", str(tmp_path), "--steps", "50"], env=ENV, capture_output=True, text=True, timeout=120
+        )
         assert second.returncode == 2
         assert f"held by PID {holder.pid} on {socket.gethostname()}" in second.stderr, second.stderr
         assert not run.done.exists() and not run.metrics.exists()  # it trained nothing
@@ -295,21 +368,33 @@ def test_a_second_embody_run_on_a_run_in_use_exits_2_naming_the_holder(tmp_path:
 
 def test_embody_run_takes_over_a_stale_lock(tmp_path: Path) -> None:
     run = RunDir(tmp_path / "passive_walk" / "seed0")
-    gone = subprocess.Popen([sys.executable, "-c", "from embody import runlock; import sys; "
-                             f"runlock.acquire(__import__('pathlib').Path({str(run.lock)!r}))"], env=ENV)  # fmt: skip
+    gone = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            f"from embody import runlock; import sys; runlock.acquire(__import__('pathlib').Path({str(run.lock)!r}))",
+        ],
+        env=ENV,
+    )
     assert gone.wait() == 0
     stale = runlock.holder(run.lock)
     assert stale is not None and stale.pid == gone.pid and stale.alive() is False
-    result = subprocess.run([*RUN, "--out", str(tmp_path), "--steps", "50"], env=ENV, capture_output=True,
-                            text=True, timeout=120)  # fmt: skip
+    result = subprocess.run(
+        [*RUN, "--out", str(tmp_path), "--steps", "50"], env=ENV, capture_output=True, text=True, timeout=120
+    )
     assert result.returncode == 0, result.stderr[-2000:]
     assert run.is_finished() and not run.lock.exists()
 
 
 def test_sigterm_saves_a_checkpoint_and_frees_the_lock(tmp_path: Path) -> None:
     run = RunDir(tmp_path / "passive_walk" / "seed0")
-    proc = subprocess.Popen([*RUN, "--out", str(tmp_path), "--steps", "5000"], env=ENV, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)  # fmt: skip
+    proc = subprocess.Popen(
+        [*RUN, "--out", str(tmp_path), "--steps", "5000"],
+        env=ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     _wait(lambda: (run.checkpoints / "latest").exists(), proc, "checkpoint")
     periodic = (run.checkpoints / "latest").read_text()
     proc.send_signal(signal.SIGTERM)  # what scancel and a SLURM preemption send

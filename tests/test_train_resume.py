@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -38,16 +39,26 @@ train(lambda: GymEnv("CartPole-v1"), agent, cfg, sys.argv[1], progress=False)
 def _start(tmp_path: Path, run_dir: Path, steps: int, every: int) -> subprocess.Popen:
     script = tmp_path / "train_cartpole.py"
     script.write_text(SCRIPT)
-    return subprocess.Popen([sys.executable, str(script), str(run_dir), str(steps), str(every)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)  # fmt: skip
+    return subprocess.Popen(
+        [sys.executable, str(script), str(run_dir), str(steps), str(every)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
 
 
-def _wait_for(path: Path, proc: subprocess.Popen, timeout: float = 180) -> None:
+def _wait_for(done: Callable[[], bool], proc: subprocess.Popen, what: str, timeout: float = 600) -> None:
+    """Poll a counter in the run directory until ``done()``; the training process must still be running."""
     t0 = time.time()
-    while not path.exists():
+    while not done():
         assert proc.poll() is None, proc.stderr.read().decode()[-2000:] if proc.stderr else ""
-        assert time.time() - t0 < timeout, f"{path} never appeared"
+        assert time.time() - t0 < timeout, f"no {what} after {timeout} s"
         time.sleep(0.05)
+
+
+def _row_count(run_dir: Path) -> int:
+    """Episodes logged so far (metrics.csv rows; a row is written whole, then flushed)."""
+    path = run_dir / "metrics.csv"
+    return max(0, len(path.read_text().splitlines()) - 1) if path.exists() else 0
 
 
 def _rows(run_dir: Path) -> list[dict[str, str]]:
@@ -63,8 +74,10 @@ def _latest(run_dir: Path) -> Path:
 def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
     run_dir = tmp_path / "runs" / "cartpole" / "seed1"
     proc = _start(tmp_path, run_dir, steps=700, every=150)
-    _wait_for(run_dir / "checkpoints" / "latest", proc)
-    time.sleep(0.3)  # into the next episode, whose rows are in the replay but not in the checkpoint
+    _wait_for(lambda: (run_dir / "checkpoints" / "latest").exists(), proc, "checkpoint")
+    checkpointed = torch.load(_latest(run_dir) / "state.pt", weights_only=False)["counters"]["episode"]
+    # an episode ends after the checkpoint: the kill lands with rows in the replay that the checkpoint lacks
+    _wait_for(lambda: _row_count(run_dir) > checkpointed, proc, "episode after the checkpoint")
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     saved = tmp_path / "saved_checkpoint"
@@ -73,8 +86,11 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
     assert at_ckpt["env_step"] >= 150 and at_ckpt["episode"] > 0
     assert not (run_dir / "DONE").exists()
 
-    resumed = subprocess.run([sys.executable, str(tmp_path / "train_cartpole.py"), str(run_dir), "700", "150"],
-                             capture_output=True, timeout=600)  # fmt: skip
+    resumed = subprocess.run(
+        [sys.executable, str(tmp_path / "train_cartpole.py"), str(run_dir), "700", "150"],
+        capture_output=True,
+        timeout=600,
+    )
     assert resumed.returncode == 0, resumed.stderr.decode()[-3000:]
     assert (run_dir / "DONE").exists()
     done = json.loads((run_dir / "DONE").read_text())  # the training time adds up over both segments
@@ -105,8 +121,11 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
 
     # Up to the checkpoint, the replay is exactly what an uninterrupted run of the same recipe holds.
     reference = tmp_path / "reference" / "seed1"
-    whole = subprocess.run([sys.executable, str(tmp_path / "train_cartpole.py"), str(reference), "700", "150"],
-                           capture_output=True, timeout=600)  # fmt: skip
+    whole = subprocess.run(
+        [sys.executable, str(tmp_path / "train_cartpole.py"), str(reference), "700", "150"],
+        capture_output=True,
+        timeout=600,
+    )
     assert whole.returncode == 0, whole.stderr.decode()[-3000:]
     uninterrupted = Replay(capacity, "observation", 2, 10)
     uninterrupted.loads(_latest(reference) / "replay")
@@ -126,13 +145,12 @@ def test_sigkill_after_checkpoint_then_resume(tmp_path: Path) -> None:
 def test_ctrl_c_saves_a_checkpoint(tmp_path: Path) -> None:
     run_dir = tmp_path / "run"
     proc = _start(tmp_path, run_dir, steps=100_000, every=10**9)
-    _wait_for(run_dir / "metrics.csv", proc)
-    time.sleep(2.0)
+    _wait_for(lambda: _row_count(run_dir) >= 5, proc, "learned episode")  # the 3 prefill episodes, then 2 learned
     proc.send_signal(signal.SIGINT)
     proc.wait(timeout=120)
     assert proc.returncode != 0
     state = torch.load(_latest(run_dir) / "state.pt", weights_only=False)
-    assert state["counters"]["env_step"] > 0
+    assert state["counters"]["env_step"] > 0 and state["counters"]["updates"] > 0  # learning had begun
     assert len(_rows(run_dir)) == state["counters"]["episode"]
 
 
