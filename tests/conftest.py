@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import os
-import sys
 from functools import cache
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "benchmarks"))  # the physics tests reuse the benchmarks' surveys
 PRESETS = ROOT / "presets"
 PAPER_PRESETS = ["passive_walk", "passive_run", "torque_walk", "torque_run"]
 

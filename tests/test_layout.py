@@ -36,12 +36,8 @@ def test_no_module_outside_bodies_names_a_body_part() -> None:
     spec = mujoco.MjSpec()
     parts = PlanarBiped(PlanarBipedConfig()).build(spec)
     model = spec.compile()
-    names = {model.body(i).name for i in range(model.nbody)} | {
-        model.joint(i).name for i in range(model.njnt)
-    }
-    names |= {model.geom(i).name for i in range(model.ngeom)} | {
-        model.site(i).name for i in range(model.nsite)
-    }
+    names = {model.body(i).name for i in range(model.nbody)} | {model.joint(i).name for i in range(model.njnt)}
+    names |= {model.geom(i).name for i in range(model.ngeom)} | {model.site(i).name for i in range(model.nsite)}
     names |= {"pelvis", "pelvis_x", "pelvis_z", "ankle", "sole"}
     names -= {"", "ground"}  # the ground is the terrain's, which declares it
     assert parts.root in names  # the probe knows the body's real element names
@@ -53,13 +49,8 @@ def test_no_function_is_longer_than_60_lines() -> None:
     long = []
     for path in PACKAGE.rglob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
-            if (
-                isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
-                and node.end_lineno - node.lineno >= 60
-            ):
-                long.append(
-                    f"{path.relative_to(ROOT)}:{node.lineno} {node.name} ({node.end_lineno - node.lineno + 1})"
-                )
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and node.end_lineno - node.lineno >= 60:
+                long.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name} ({node.end_lineno - node.lineno + 1})")
     assert long == []
 
 
@@ -94,6 +85,7 @@ LAYERS = [
     # Analysis is pure functions over episode arrays and readers of run dirs: training writes metrics.csv rows
     # with its episode summary, so the summary has one home.
     ("embody.analysis",),
+    ("embody.check",),  # physics acceptance checks: simulations measured with the gait analysis
     ("embody.training",),
     ("embody.evaluate", "embody.sweep"),
     ("embody.commands", "embody.cli", "embody.__main__"),
@@ -127,9 +119,7 @@ def test_no_stage_imports_a_later_one() -> None:
     upward = []
     for name, path in modules.items():
         for target in _imports(path):
-            target = max(
-                (m for m in modules if target == m or target.startswith(m + ".")), key=len, default=None
-            )
+            target = max((m for m in modules if target == m or target.startswith(m + ".")), key=len, default=None)
             if target is not None and _layer(target) > _layer(name):
                 upward.append(f"{name} -> {target}")
     assert upward == []
@@ -161,3 +151,20 @@ def test_no_circular_imports_at_module_level() -> None:
         if module not in state:
             visit(module, [module])
     assert cycles == []
+
+
+def test_nothing_imports_a_benchmark() -> None:
+    """Benchmarks are scripts a user runs; code they share with the package or the tests lives in embody/."""
+    names = {p.stem for p in (ROOT / "benchmarks").rglob("*.py")}
+    sources = [
+        p for folder in ("embody", "tests", "plugins", "benchmarks", "tools") for p in (ROOT / folder).rglob("*.py")
+    ]
+    importers = []
+    for path in sources:
+        for node in ast.walk(ast.parse(path.read_text())):
+            imported = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            if isinstance(node, ast.ImportFrom) and node.level == 0:
+                imported = [node.module or ""]
+            if any(n.split(".")[0] in names or n.startswith("benchmarks") for n in imported):
+                importers.append(str(path.relative_to(ROOT)))
+    assert importers == [] and '"benchmarks"' not in (ROOT / "tests" / "conftest.py").read_text()
