@@ -70,9 +70,7 @@ def main() -> None:
         bare.append(bare_loop(env, actions))
         fw.append(env_loop(env, actions))
     b, f = float(np.median(bare)), float(np.median(fw))
-    print(
-        f"recipe: {args.recipe}; {env.sim.substeps} substeps + {env.sim.observation_shape()} render per step"
-    )
+    print(f"recipe: {args.recipe}; {env.sim.substeps} substeps + {env.sim.observation_shape()} render per step")
     print(f"bare MuJoCo: {1 / b:8.1f} steps/s ({b * 1e3:.2f} ms/step)")
     print(f"EmbodyEnv:   {1 / f:8.1f} steps/s ({f * 1e3:.2f} ms/step)")
     print(f"ratio EmbodyEnv / bare = {b / f:.3f} (target >= 0.90)")

@@ -32,9 +32,16 @@ FLOOR = {"CartPole-v1": (350.0, 430.0)}  # (every seed's last-10 mean, the mean 
 BOOKKEEPING = {"eval_every": 0, "checkpoint_every": 10**9, "save_episodes": False}
 
 
-def run(task: str = "CartPole-v1", steps: int = 20_000, seed: int = 0, out: str | Path = "runs/known",
-        progress: bool = False, threads: int = 1, train_overrides: dict[str, Any] | None = None,
-        **agent_overrides: Any) -> tuple[list[tuple[int, float]], float, float]:  # fmt: skip
+def run(
+    task: str = "CartPole-v1",
+    steps: int = 20_000,
+    seed: int = 0,
+    out: str | Path = "runs/known",
+    progress: bool = False,
+    threads: int = 1,
+    train_overrides: dict[str, Any] | None = None,
+    **agent_overrides: Any,
+) -> tuple[list[tuple[int, float]], float, float]:
     """Train one seed; return ([(env_step, return) per episode], last-10-episode mean, wall seconds)."""
     import torch
     from torchrl.envs import GymEnv
@@ -90,8 +97,9 @@ def main() -> int:
     p.add_argument("--agent", action="append", default=[], metavar="KEY=VALUE", help="agent config override")
     p.add_argument("--train", action="append", default=[], metavar="KEY=VALUE", help="train config override")
     args = p.parse_args()
-    over, train_over = ({k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in items)}
-                        for items in (args.agent, args.train))  # fmt: skip
+    over, train_over = (
+        {k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in items)} for items in (args.agent, args.train)
+    )
     seeds = [int(s) for s in args.seeds.split(",")]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         futures = {
@@ -104,9 +112,7 @@ def main() -> int:
         for k in range(0, args.steps, 1000):
             rets = [r for s, r in rows if k < s <= k + 1000]
             curve.append(f"{sum(rets) / len(rets):.0f}" if rets else "-")
-        print(
-            f"seed {seed}: last-10 mean {final:.1f}, wall {seconds / 60:.1f} min; per 1k steps: {' '.join(curve)}"
-        )
+        print(f"seed {seed}: last-10 mean {final:.1f}, wall {seconds / 60:.1f} min; per 1k steps: {' '.join(curve)}")
     finals = [r[1] for r in results.values()]
     print(f"mean over seeds of the last-10 means: {statistics.mean(finals):.1f}")
     png = Path(args.out) / args.task / "curves.png"

@@ -22,7 +22,7 @@ class PhysicsError(RuntimeError):
 
 
 def unknown(kind: str, name: object, known: list[str]) -> str:
-    """"unknown actuator 'x'; known: a, b (did you mean 'a'?)", the one wording for every unknown name."""
+    """The one wording for every unknown name: "unknown actuator 'x'; known: a, b (did you mean 'a'?)"."""
     return f"unknown {kind} '{name}'; known: {', '.join(known)}{did_you_mean(str(name), known)}"
 
 

@@ -51,24 +51,16 @@ class ControlConfig(Strict):
         0.0005, ge=1e-5, le=0.01, description="physics step [s]; dt must be a whole multiple of it"
     )
     episode_steps: int = Field(500, gt=0, le=100_000)
-    terminate_on_fall: bool = Field(
-        False, description="end the episode when the pelvis falls below fall_height"
-    )
-    fall_height: float = Field(
-        0.4, ge=0, le=10, description="[m] above the ground, used only with terminate_on_fall"
-    )
-    reset_noise: float = Field(
-        0.01, ge=0, le=1, description="uniform noise on the joint angles at reset [rad]"
-    )
+    terminate_on_fall: bool = Field(False, description="end the episode when the pelvis falls below fall_height")
+    fall_height: float = Field(0.4, ge=0, le=10, description="[m] above the ground, used only with terminate_on_fall")
+    reset_noise: float = Field(0.01, ge=0, le=1, description="uniform noise on the joint angles at reset [rad]")
 
 
 class CameraConfig(Strict):
     """The tracking camera, placed by distance and angles around a point below the pelvis."""
 
     distance: float = Field(2.2, gt=0, le=100, description="[m]")
-    azimuth: float = Field(
-        135.0, ge=-360, le=360, description="[deg] from +x about z; 135 is the left rear diagonal"
-    )
+    azimuth: float = Field(135.0, ge=-360, le=360, description="[deg] from +x about z; 135 is the left rear diagonal")
     elevation: float = Field(15.0, ge=-89, le=89, description="[deg] above the horizontal")
     lookat_height: float = Field(-0.4, ge=-10, le=10, description="[m] relative to the pelvis")
     fovy: float = Field(45.0, gt=0, lt=180)

@@ -11,8 +11,20 @@ from embody.training.replay import Replay
 # Tiny nets are dominated by per-op overhead; extra threads only contend on a shared 2-core machine (7x slower).
 torch.set_num_threads(1)
 
-SMALL = {"size": "tiny", "deter": 32, "hidden": 32, "stoch": 8, "classes": 8, "mlp_units": 32, "cnn_depth": 4,
-         "batch_size": 4, "batch_length": 12, "horizon": 5, "precision": "fp32", "compile": False}  # fmt: skip
+SMALL = {
+    "size": "tiny",
+    "deter": 32,
+    "hidden": 32,
+    "stoch": 8,
+    "classes": 8,
+    "mlp_units": 32,
+    "cnn_depth": 4,
+    "batch_size": 4,
+    "batch_length": 12,
+    "horizon": 5,
+    "precision": "fp32",
+    "compile": False,
+}
 
 
 def config(**over: object) -> DreamerV2Config:
@@ -46,7 +58,7 @@ def synthetic_replay(
             obs[torch.arange(length), 0, :, cols] = 255
         else:
             obs = torch.stack([pos, pos.sin(), pos.cos(), a.float(), torch.ones(length)], -1)
-        reward = (a.float() - 1.0)
+        reward = a.float() - 1.0
         reward[0] = 0
         first = torch.arange(length) == 0
         terminal = torch.arange(length) == length - 1

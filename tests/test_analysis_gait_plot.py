@@ -47,9 +47,7 @@ def _bars(ax) -> list[tuple[float, float, float, float]]:
 def _band(ax, colour) -> tuple[np.ndarray, np.ndarray]:
     """Lower and upper edge of the filled band drawn in ``colour``, on the 0–100 % grid."""
     (coll,) = [
-        c
-        for c in ax.collections
-        if isinstance(c, PolyCollection) and same_color(c.get_facecolor()[0][:3], colour)
+        c for c in ax.collections if isinstance(c, PolyCollection) and same_color(c.get_facecolor()[0][:3], colour)
     ]
     v = coll.get_paths()[0].vertices
     lo = np.array([v[np.isclose(v[:, 0], x), 1].min() for x in PCT])
@@ -93,9 +91,7 @@ def test_footprints_are_the_stance_phases_inside_the_window() -> None:
     for t in ax.texts:
         ext = t.get_window_extent()
         row_y = ax.transData.transform(t.get_position())[1]
-        assert ext.x1 == pytest.approx(box.x0, abs=1.0) and (ext.y0 + ext.y1) / 2 == pytest.approx(
-            row_y, abs=1.0
-        )
+        assert ext.x1 == pytest.approx(box.x0, abs=1.0) and (ext.y0 + ext.y1) / 2 == pytest.approx(row_y, abs=1.0)
 
 
 def test_window_and_default_colour() -> None:
@@ -140,8 +136,7 @@ def test_joint_panels_draw_the_model_and_the_human_curves() -> None:
     assert [t.get_text() for t in knee.get_legend().get_texts()] == ["model (4 strides)"]
     assert [t.get_text() for t in knee.texts] == ["no human reference"]
     assert (
-        knee.texts[0].get_position() == pytest.approx((0.5, 0.04))
-        and knee.texts[0].get_transform() == knee.transAxes
+        knee.texts[0].get_position() == pytest.approx((0.5, 0.04)) and knee.texts[0].get_transform() == knee.transAxes
     )
     assert len(knee.lines) == 1 and len(knee.collections) == 1
     fig.canvas.draw()
@@ -167,8 +162,6 @@ def test_without_model_profiles_the_human_curves_are_drawn_alone() -> None:
 
 def test_figure_width_grows_with_the_panels() -> None:
     one = gait.plot_gait(_contacts(), DT, {"hip": _profile(0.0)}).get_size_inches()
-    three = gait.plot_gait(
-        _contacts(), DT, {k: _profile(0.0) for k in ("hip", "knee", "ankle")}
-    ).get_size_inches()
+    three = gait.plot_gait(_contacts(), DT, {k: _profile(0.0) for k in ("hip", "knee", "ankle")}).get_size_inches()
     assert one[1] == three[1] and one[0] < three[0]
     assert three[0] / 4 == pytest.approx(one[0] / 2)  # the same width per panel

@@ -20,8 +20,11 @@ def test_joint_speeds_view_prints_the_gaits_rates_and_the_servo_limits(tmp_path:
         episode["joint_angles"] = np.repeat(2.0 * t[:, None], episode["joint_angles"].shape[1], axis=1)
         np.savez(run / "eval" / "slope+0" / f"ep{ep:03d}.npz", **episode)
     assert main(["analyze", str(run), "--joint-speeds"]) == 0
-    rows = {tuple(m[:2]): m[2:] for m in re.findall(r"^\| (\w+) \| (\w+) \| (.+?) \| (.+?) \| (.+?) \|$",
-                                                     capsys.readouterr().out, flags=re.M) if m[0] != "side"}  # fmt: skip
+    rows = {
+        tuple(m[:2]): m[2:]
+        for m in re.findall(r"^\| (\w+) \| (\w+) \| (.+?) \| (.+?) \| (.+?) \|$", capsys.readouterr().out, flags=re.M)
+        if m[0] != "side"
+    }
     assert len(rows) == 8  # 2 sides × the planar biped's 4 joints
     for up, down, _ in rows.values():
         assert sorted([up, down]) == ["2.00 / 2.00", "—"]
@@ -42,5 +45,3 @@ def test_analyze_needs_a_report_dir_or_a_view(tmp_path: Path, capsys) -> None:
     run = make_run(tmp_path, "torque", 1.5, 0, 0.5, 100.0, n_episodes=3, media=False)
     assert main(["analyze", str(run)]) == 2
     assert "-o REPORT_DIR is required" in capsys.readouterr().err
-
-

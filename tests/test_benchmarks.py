@@ -15,8 +15,22 @@ BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
 
 def test_learner_throughput_times_the_precision_auto_picks_and_profiles_a_real_update() -> None:
-    cmd = [sys.executable, str(BENCHMARKS / "learner_throughput.py"), "--obs", "state", "--sizes", "tiny",
-           "--threads", "1", "--iters", "1", "--variants", "eager", "--profile", "50"]  # fmt: skip
+    cmd = [
+        sys.executable,
+        str(BENCHMARKS / "learner_throughput.py"),
+        "--obs",
+        "state",
+        "--sizes",
+        "tiny",
+        "--threads",
+        "1",
+        "--iters",
+        "1",
+        "--variants",
+        "eager",
+        "--profile",
+        "50",
+    ]
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=300, check=True).stdout
     auto = resolve_precision("auto", torch.device("cpu"))
     assert f"precision auto -> {auto}: bf16 is {'native' if auto == 'bf16' else 'emulated'}" in out

@@ -41,9 +41,7 @@ def _replay(rows: int = 5, capacity: int = 100) -> Replay:
 
 
 def _save(root: Path, step: int, value: float, keep: int = 5, rows: int = 5, capacity: int = 100) -> Path:
-    return ck.save_checkpoint(
-        root, _Agent(value), _replay(rows, capacity), {"env_step": step, "v": value}, keep
-    )
+    return ck.save_checkpoint(root, _Agent(value), _replay(rows, capacity), {"env_step": step, "v": value}, keep)
 
 
 def _dirs(root: Path) -> list[str]:
@@ -230,8 +228,10 @@ def test_load_checkpoint_with_nothing_readable_names_every_file(tmp_path: Path, 
     msg = str(info.value)
     assert msg.startswith(f"{tmp_path}: no readable checkpoint ({new / 'state.pt'}: unreadable")
     assert f"; {mid / 'state.pt'}: unreadable" in msg
-    assert msg.endswith(f"; {old / 'replay'}: unreadable replay buffer (FileNotFoundError: "
-                        f"[Errno 2] No such file or directory: '{old / 'replay' / 'replay.json'}'))")  # fmt: skip
+    assert msg.endswith(
+        f"; {old / 'replay'}: unreadable replay buffer (FileNotFoundError: "
+        f"[Errno 2] No such file or directory: '{old / 'replay' / 'replay.json'}'))"
+    )
     lines = capsys.readouterr().err.splitlines()
     assert [ln.rsplit("falling back to ", 1)[-1] for ln in lines[:2]] == [mid.name, old.name]
 
@@ -260,8 +260,11 @@ def test_read_rows_reads_and_rewrites_only_the_kept_rows(tmp_path: Path) -> None
     assert ck.read_rows(path) == []
     assert not path.exists()
     path.write_text("episode,reward\n0,1.5\n1,2.5\n2,3.5\n")
-    assert ck.read_rows(path) == [{"episode": "0", "reward": "1.5"}, {"episode": "1", "reward": "2.5"},
-                                  {"episode": "2", "reward": "3.5"}]  # fmt: skip
+    assert ck.read_rows(path) == [
+        {"episode": "0", "reward": "1.5"},
+        {"episode": "1", "reward": "2.5"},
+        {"episode": "2", "reward": "3.5"},
+    ]
     assert path.read_text() == "episode,reward\n0,1.5\n1,2.5\n2,3.5\n"  # reading alone leaves the file
     kept = ck.read_rows(path, keep=lambda r: int(r["episode"]) < 2)
     assert kept == [{"episode": "0", "reward": "1.5"}, {"episode": "1", "reward": "2.5"}]
@@ -313,9 +316,15 @@ def test_write_meta_records_versions_commit_start_time_and_extra(tmp_path: Path,
     meta = json.loads((tmp_path / "meta.json").read_text())
     started = datetime.fromisoformat(meta.pop("started"))
     assert before <= started <= datetime.now(UTC)
-    assert meta == {"embody_version": embody.__version__, "git_commit": "abc123", "torch": torch.__version__,
-                    "torchrl": torchrl.__version__, "tensordict": tensordict.__version__, "device": "cpu",
-                    "seed": 3}  # fmt: skip
+    assert meta == {
+        "embody_version": embody.__version__,
+        "git_commit": "abc123",
+        "torch": torch.__version__,
+        "torchrl": torchrl.__version__,
+        "tensordict": tensordict.__version__,
+        "device": "cpu",
+        "seed": 3,
+    }
 
 
 def test_a_resume_appends_its_record_and_keeps_the_first(tmp_path: Path, monkeypatch) -> None:

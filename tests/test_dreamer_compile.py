@@ -27,14 +27,17 @@ def _losses(pixels: bool, steps: int = 2, **over: object) -> list[dict[str, floa
 # mix 1: the actor's gradient backpropagated through the imagined dynamics; obs_norm: compiled code must read
 # the running statistics as they are now, not as they were when it was compiled
 # graph with the state encoder compiles for ~2 min on a cold cache: slow-marked; the pixel agent's runs in CI
-CASES = [pytest.param(False, "graph", 0.0, False, marks=pytest.mark.slow), (True, "graph", 0.0, False),
-         (False, "step", 0.0, False), (False, "step", 1.0, False), (False, "step", 0.0, True)]  # fmt: skip
+CASES = [
+    pytest.param(False, "graph", 0.0, False, marks=pytest.mark.slow),
+    (True, "graph", 0.0, False),
+    (False, "step", 0.0, False),
+    (False, "step", 1.0, False),
+    (False, "step", 0.0, True),
+]
 
 
 @pytest.mark.parametrize(("pixels", "scope", "mix", "norm"), CASES)
-def test_compiled_and_eager_updates_give_the_same_losses(
-    pixels: bool, scope: str, mix: float, norm: bool
-) -> None:
+def test_compiled_and_eager_updates_give_the_same_losses(pixels: bool, scope: str, mix: float, norm: bool) -> None:
     # `graph` unrolls every filtering and imagined step into one graph: short ones keep its compile in CI short
     short = {"batch_length": 6, "horizon": 3} if scope == "graph" else {}
     eager = _losses(pixels, compile=False, actor_grad_mix=mix, obs_norm=norm, **short)

@@ -190,8 +190,10 @@ def test_state_dict_round_trip_includes_optimisers() -> None:
 
 
 def test_config_sizes_and_overrides() -> None:
-    assert config(size="dmc", deter=None, hidden=None, mlp_units=None, cnn_depth=None, stoch=None,
-                  classes=None).deter == 200  # fmt: skip
+    assert (
+        config(size="dmc", deter=None, hidden=None, mlp_units=None, cnn_depth=None, stoch=None, classes=None).deter
+        == 200
+    )
     from embody.agents.dreamerv2 import DreamerV2Config
 
     paper = DreamerV2Config(size="paper")
@@ -219,7 +221,6 @@ def test_auto_precision_is_bf16_only_where_the_cpu_multiplies_bf16_natively(
     assert resolve_precision("fp32", torch.device("cpu")) == "fp32"
 
 
-
 @pytest.mark.parametrize(("flags", "native"), [("fpu avx2 fma", False), ("avx2 avx512_bf16", True), ("amx_tile", True)])
 def test_without_torchs_private_probes_the_cpu_flags_decide(
     flags: str, native: bool, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
@@ -235,10 +236,14 @@ def test_without_torchs_private_probes_the_cpu_flags_decide(
     monkeypatch.setattr(precision, "CPUINFO", tmp_path / "absent")
     assert precision.cpu_has_native_bf16() is False  # nothing to ask: fp32, never the slow choice
 
+
 def test_initialisation_is_glorot_uniform_with_zero_biases() -> None:
     ag = agent(True, seed=2)
-    layers = [m for m in (*ag.world_model.modules(), *ag.behavior.modules())
-              if isinstance(m, torch.nn.Linear | torch.nn.Conv2d | torch.nn.ConvTranspose2d)]  # fmt: skip
+    layers = [
+        m
+        for m in (*ag.world_model.modules(), *ag.behavior.modules())
+        if isinstance(m, torch.nn.Linear | torch.nn.Conv2d | torch.nn.ConvTranspose2d)
+    ]
     assert len(layers) > 20
     for m in layers:
         w = m.weight

@@ -53,8 +53,13 @@ def test_constant_torque_at_known_speed_integrates_to_the_work(omega: float) -> 
     # A servo hip with the largest allowed rotor (100 kg·m²) and a 1 N·m torque keeps its speed: over one 50 ms
     # step neither the torque nor the leg's weight (< 5 N·m) changes ω by more than 0.2 %; in the air nothing else
     # loads it.
-    recipe = preset("torque_walk", STATE, "actuators.hip.armature=100", "actuators.hip.damping=0",
-                    "actuators.hip.levels=[1, 0.5, -0.5, -1]")  # fmt: skip
+    recipe = preset(
+        "torque_walk",
+        STATE,
+        "actuators.hip.armature=100",
+        "actuators.hip.damping=0",
+        "actuators.hip.levels=[1, 0.5, -0.5, -1]",
+    )
     sim = Simulation(recipe)
     sim.reset()
     m, d = sim.model, sim.data
@@ -67,9 +72,7 @@ def test_constant_torque_at_known_speed_integrates_to_the_work(omega: float) -> 
     hip = m.actuator("hip_r").id
     expected = 1.0 * abs(omega) * sim.control_dt
     assert step.diagnostics["work_abs"][hip] == pytest.approx(expected, rel=0.01)
-    assert step.diagnostics["work_pos"][hip] == pytest.approx(
-        expected if omega > 0 else 0.0, rel=0.01, abs=1e-9
-    )
+    assert step.diagnostics["work_pos"][hip] == pytest.approx(expected if omega > 0 else 0.0, rel=0.01, abs=1e-9)
 
 
 def test_same_seed_same_actions_bitwise_identical() -> None:

@@ -25,12 +25,36 @@ from embody.training.replay import Replay
 
 # A real run, as small as it gets: state observations, 25-step episodes, checkpoints at steps 75 and 100.
 TINY_RUN = [
-    "--size", "tiny", "--steps", "100", "--no-progress", "--set", "observation={type: state}",
-    "--set", "control.episode_steps=25", "--set", "train.prefill_episodes=2", "--set", "train.train_ratio=4",
-    "--set", "train.checkpoint_every=60", "--set", "train.eval_every=0", "--set", "train.log_every=50",
-    "--set", "agent.batch_size=4", "--set", "agent.batch_length=10", "--set", "train.torch_threads=1",
-    "--set", "train.replay_capacity=1000", "--set", "agent.compile=false",
-]  # fmt: skip
+    "--size",
+    "tiny",
+    "--steps",
+    "100",
+    "--no-progress",
+    "--set",
+    "observation={type: state}",
+    "--set",
+    "control.episode_steps=25",
+    "--set",
+    "train.prefill_episodes=2",
+    "--set",
+    "train.train_ratio=4",
+    "--set",
+    "train.checkpoint_every=60",
+    "--set",
+    "train.eval_every=0",
+    "--set",
+    "train.log_every=50",
+    "--set",
+    "agent.batch_size=4",
+    "--set",
+    "agent.batch_length=10",
+    "--set",
+    "train.torch_threads=1",
+    "--set",
+    "train.replay_capacity=1000",
+    "--set",
+    "agent.compile=false",
+]
 
 
 def _no_traceback(err: str) -> None:
@@ -89,9 +113,7 @@ def test_eval_falls_back_and_fractional_slopes_reach_the_report(
     assert main(["eval", str(run), "--slopes", "-2.5", "1.5"]) == 0
     err = capsys.readouterr().err
     assert f"warning: {state}: unreadable checkpoint" in err and older.name in err
-    assert (run / "eval" / "slope-2.5" / "ep000.npz").is_file() and (
-        run / "eval" / "slope+1.5" / "ep000.npz"
-    ).is_file()
+    assert (run / "eval" / "slope-2.5" / "ep000.npz").is_file() and (run / "eval" / "slope+1.5" / "ep000.npz").is_file()
     report = tmp_path / "report"
     assert main(["analyze", str(run), "-o", str(report)]) == 0
     text = (report / "report.md").read_text()
@@ -191,9 +213,7 @@ def test_save_prunes_to_keep_and_clears_crash_leftovers_and_the_pointer_wins(tmp
 
 @pytest.fixture
 def synthetic(tmp_path: Path) -> Path:
-    return make_run(
-        tmp_path / "runs", "passive", 1.5, 0, period=1.0, energy_w=50.0, n_episodes=4, media=False
-    )
+    return make_run(tmp_path / "runs", "passive", 1.5, 0, period=1.0, energy_w=50.0, n_episodes=4, media=False)
 
 
 def test_metrics_cut_mid_line_is_left_out_with_a_warning(
@@ -275,9 +295,7 @@ def test_every_command_refuses_bad_input_without_a_traceback(tmp_path: Path) -> 
         (["analyze", str(tmp_path / "nowhere"), "-o", str(tmp_path / "r")], "no such directory"),
     ]
     for argv, expected in cases:
-        result = subprocess.run(
-            [sys.executable, "-m", "embody", *argv], capture_output=True, text=True, timeout=300
-        )
+        result = subprocess.run([sys.executable, "-m", "embody", *argv], capture_output=True, text=True, timeout=300)
         assert result.returncode == 2, (argv, result.stderr[-2000:])
         _no_traceback(result.stderr)
         assert result.stderr.count("\n") == 1 and expected in result.stderr, (argv, result.stderr)

@@ -120,9 +120,7 @@ def _state(name: str, overrides: tuple[str, ...], knee: float, knee_rate: float,
         ("vas", ("actuators.vas.slack=0.01",), 0.0, 3.0),  # standing 10 mm short of its rest length
     ],
 )
-def test_a_slack_wire_transmits_nothing(
-    muscle: str, overrides: tuple[str, ...], knee: float, rate: float
-) -> None:
+def test_a_slack_wire_transmits_nothing(muscle: str, overrides: tuple[str, ...], knee: float, rate: float) -> None:
     m, d = _state("passive_walk", overrides, knee, rate)
     t = m.tendon(f"{muscle}_wire_r").id
     assert d.ten_length[t] <= m.tendon_lengthspring[t, 1] - 1e-3  # slack by 1 mm or more

@@ -39,9 +39,7 @@ def plugin_site(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     sys.modules.pop("embody_energy_penalty", None)
 
 
-def test_plugin_types_are_listed_and_in_the_schema(
-    plugin_site: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+def test_plugin_types_are_listed_and_in_the_schema(plugin_site: Path, capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.warns(UserWarning, match="plugin 'broken-plugin'.*needs libfoo"):
         assert main(["plugins"]) == 0
     out = capsys.readouterr().out

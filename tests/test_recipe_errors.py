@@ -358,7 +358,6 @@ def test_malformed_file(tmp_path: Path, capsys: pytest.CaptureFixture[str], text
     assert str(path) in err and expected in err, err
 
 
-
 @pytest.mark.parametrize(
     ("make_base", "expected"),
     [
@@ -377,6 +376,7 @@ def test_extends_that_is_not_a_yaml_text_file_is_one_line(
     err = _validate_error(capsys, path)
     assert err.count("\n") == 1 and str(tmp_path / "base") in err and expected in err, err
 
+
 def test_set_with_bad_yaml_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["validate", str(PASSIVE), "--set", "body.joint_range_deg.hip=[0"]) == 2
     err = capsys.readouterr().err
@@ -393,9 +393,7 @@ def test_an_actuator_type_that_declares_sharing_may_share_a_mount(
     assert main(["validate", str(path)]) == 0, capsys.readouterr().err
 
 
-def test_a_whole_multiple_of_physics_dt_is_accepted(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+def test_a_whole_multiple_of_physics_dt_is_accepted(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     # 0.003 / 0.001 is 2.9999999999999996 in floating point: still three physics steps.
     path = _write(tmp_path, PASSIVE, "control: {dt: 0.003, physics_dt: 0.001}\nname: fine-name_1.0")
     assert main(["validate", str(path)]) == 0, capsys.readouterr().err
@@ -407,8 +405,9 @@ def test_subprocess_prints_no_traceback_for_mount_and_name(tmp_path: Path) -> No
     path.write_text(f"extends: {PASSIVE}\nname: '../../etc/evil'\n")
     site = tmp_path / "site.yaml"
     site.write_text(f"extends: {PASSIVE}\nactuators: {{gas: {{route: [nonexistent.site]}}}}\n")
-    out = subprocess.run([sys.executable, "-m", "embody", "validate", str(path), str(site)],
-                         capture_output=True, text=True, timeout=300)  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-m", "embody", "validate", str(path), str(site)], capture_output=True, text=True, timeout=300
+    )
     assert out.returncode == 2
     assert "Traceback" not in out.stderr
     assert f"{path}: name: '../../etc/evil' is not a safe directory name" in out.stderr

@@ -35,9 +35,7 @@ def _plugin_site(site: Path) -> list[Path]:
         (info / "METADATA").write_text(
             f"Metadata-Version: 2.1\nName: {meta['name']}\nVersion: {meta.get('version', '0')}\n"
         )
-        (info / "entry_points.txt").write_text(
-            "[embody]\n" + "".join(f"{k} = {v}\n" for k, v in points.items())
-        )
+        (info / "entry_points.txt").write_text("[embody]\n" + "".join(f"{k} = {v}\n" for k, v in points.items()))
         paths.append(project.parent / "src")
     return paths
 
@@ -48,8 +46,13 @@ def validator(tmp_path_factory: pytest.TempPathFactory) -> jsonschema.Draft20201
     tmp = tmp_path_factory.mktemp("schema")
     path = tmp / "recipe.schema.json"
     pythonpath = os.pathsep.join(map(str, [*_plugin_site(tmp / "site"), ROOT]))
-    out = subprocess.run([sys.executable, "-m", "embody", "schema", "-o", str(path)], capture_output=True,
-                         text=True, env={**os.environ, "PYTHONPATH": pythonpath}, timeout=300)  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-m", "embody", "schema", "-o", str(path)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": pythonpath},
+        timeout=300,
+    )
     assert out.returncode == 0 and "failed to load" not in out.stderr, out.stderr
     schema = json.loads(path.read_text())
     jsonschema.Draft202012Validator.check_schema(schema)

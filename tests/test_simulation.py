@@ -54,9 +54,7 @@ def test_pixel_observation_is_the_tracking_cameras_frame(grayscale: bool) -> Non
 
 
 def test_the_camera_rig_follows_the_pelvis_over_the_ground() -> None:
-    sim = Simulation(
-        preset("passive_walk", "observation={type: pixels, width: 16, height: 16}", "terrain.angle=4")
-    )
+    sim = Simulation(preset("passive_walk", "observation={type: pixels, width: 16, height: 16}", "terrain.angle=4"))
     m, d = sim.model, sim.data
     rig = m.body_mocapid[m.body("camera_rig").id]
     sim.reset()
@@ -81,9 +79,7 @@ def test_render_is_the_tracking_camera_at_any_size() -> None:
     m = sim.model
     rig = m.body_mocapid[m.body("camera_rig").id]
     x = sim.data.qpos[m.jnt_qposadr[m.joint(sim.parts.root_x).id]]
-    assert sim.data.mocap_pos[rig][0] == pytest.approx(
-        x
-    )  # render moved the rig, a state observation does not
+    assert sim.data.mocap_pos[rig][0] == pytest.approx(x)  # render moved the rig, a state observation does not
     sim.close()
 
 
@@ -182,9 +178,7 @@ def test_the_reward_terms_get_the_simulated_state(monkeypatch) -> None:
 def test_reset_noise_is_uniform_per_joint_from_the_seeded_rng() -> None:
     sim = Simulation(preset("passive_walk", STATE, "control.reset_noise=0.05"))
     m, d = sim.model, sim.data
-    joints = np.array(
-        [m.jnt_qposadr[m.joint(sim.parts.mounts.get(s, k)).id] for s in "rl" for k in sim.parts.joints]
-    )
+    joints = np.array([m.jnt_qposadr[m.joint(sim.parts.mounts.get(s, k)).id] for s in "rl" for k in sim.parts.joints])
     m.key_qpos[0, joints] += 0.1  # a bent standing pose: the noise is added to it, not put in its place
     mujoco.mj_resetDataKeyframe(m, d, 0)
     stand = d.qpos.copy()
@@ -242,20 +236,14 @@ def test_divergence_is_a_physics_error_naming_the_step_and_the_cause() -> None:
     d.qpos[m.jnt_qposadr[m.joint("knee_r").id]] = np.nan
     with pytest.raises(PhysicsError) as info:
         sim.step(0)
-    assert (
-        str(info.value)
-        == f"physics diverged at control step 2 of the episode (t = {d.time:.3f} s): mjWARN_BADQPOS"
-    )
+    assert str(info.value) == f"physics diverged at control step 2 of the episode (t = {d.time:.3f} s): mjWARN_BADQPOS"
     # A NaN that MuJoCo has not flagged (yet) is caught too.
     sim.reset()
     sim.step(0)
     d.qpos[0] = np.nan
     with pytest.raises(PhysicsError) as info:
         sim._check_physics()
-    assert (
-        str(info.value)
-        == f"physics diverged at control step 1 of the episode (t = {d.time:.3f} s): NaN in qpos"
-    )
+    assert str(info.value) == f"physics diverged at control step 1 of the episode (t = {d.time:.3f} s): NaN in qpos"
     sim.reset()
     for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL):
         d.warning[w].number = 1  # as MuJoCo counts them; the step reads them after stepping

@@ -30,14 +30,27 @@ class CounterEnv(EnvBase):
 
     def _reset(self, td: TensorDict | None = None) -> TensorDict:
         self.t = 0
-        return TensorDict({"observation": torch.zeros(1), "done": torch.zeros(1, dtype=torch.bool),
-                           "terminated": torch.zeros(1, dtype=torch.bool)}, [])  # fmt: skip
+        return TensorDict(
+            {
+                "observation": torch.zeros(1),
+                "done": torch.zeros(1, dtype=torch.bool),
+                "terminated": torch.zeros(1, dtype=torch.bool),
+            },
+            [],
+        )
 
     def _step(self, td: TensorDict) -> TensorDict:
         self.t += 1
         done = torch.tensor([self.t >= self.length])
-        return TensorDict({"observation": torch.tensor([float(self.t)]), "reward": torch.ones(1), "done": done,
-                           "terminated": torch.zeros(1, dtype=torch.bool)}, [])  # fmt: skip
+        return TensorDict(
+            {
+                "observation": torch.tensor([float(self.t)]),
+                "reward": torch.ones(1),
+                "done": done,
+                "terminated": torch.zeros(1, dtype=torch.bool),
+            },
+            [],
+        )
 
     def _set_seed(self, seed: int | None) -> None:
         pass
@@ -69,31 +82,28 @@ class CountingAgent(Agent):
         pass
 
 
-def _train(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, env_length: int, **cfg: Any
-) -> tuple[CountingAgent, dict]:
+def _train(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, env_length: int, **cfg: Any) -> tuple[CountingAgent, dict]:
     from embody.agents.random import RandomConfig
     from embody.training import loop
 
     agent = CountingAgent()
     monkeypatch.setattr(loop, "make_agent", lambda *args: agent)
-    config = TrainConfig(**{"eval_every": 0, "checkpoint_every": 10**9, "log_every": 50, "seed": 0,
-                            "save_episodes": False, **cfg})  # fmt: skip
-    summary = loop.train(
-        lambda: CounterEnv(env_length), RandomConfig(), config, tmp_path / "run", progress=False
+    config = TrainConfig(
+        **{"eval_every": 0, "checkpoint_every": 10**9, "log_every": 50, "seed": 0, "save_episodes": False, **cfg}
     )
+    summary = loop.train(lambda: CounterEnv(env_length), RandomConfig(), config, tmp_path / "run", progress=False)
     return agent, summary
 
 
 def test_the_ratio_gives_the_right_number_of_updates_over_a_run(tmp_path: Path, monkeypatch) -> None:
     # 2 prefill episodes of 30 steps; learning starts at step 61; each update replays 2 × 5 = 10 steps.
-    agent, summary = _train(tmp_path, monkeypatch, 30, steps=300, prefill_episodes=2, train_ratio=3.0,
-                            pretrain_updates=7)  # fmt: skip
+    agent, summary = _train(
+        tmp_path, monkeypatch, 30, steps=300, prefill_episodes=2, train_ratio=3.0, pretrain_updates=7
+    )
     assert summary["env_step"] == 300 and summary["learn_start"] == 61
     assert summary["updates"] == len(agent.batches) == 7 + math.floor((300 - 61) * 3 / 10)  # 7 + 71 = 78
     with (tmp_path / "run" / "metrics.csv").open() as f:
         assert [int(r["length"]) for r in csv.DictReader(f)] == [30] * 10
-
 
 
 def test_a_budget_that_ends_inside_the_prefill_warns_and_names_it(tmp_path: Path, monkeypatch, capsys) -> None:
@@ -104,6 +114,7 @@ def test_a_budget_that_ends_inside_the_prefill_warns_and_names_it(tmp_path: Path
     assert "no update was made" in err and "train.prefill_episodes=3" in err and "60 env steps" in err
     agent, summary = _train(tmp_path / "second", monkeypatch, 30, steps=120, prefill_episodes=3)
     assert summary["updates"] > 0 and "no update" not in capsys.readouterr().err
+
 
 def test_derived_train_every_and_updates_per_train() -> None:
     assert (Ratio(80, 800).train_every, Ratio(80, 800).updates_per_train) == (
@@ -125,8 +136,9 @@ def test_every_fires_once_per_multiple_and_never_for_zero() -> None:
 
 def test_updates_sample_the_episode_being_collected(tmp_path: Path, monkeypatch) -> None:
     # One 400-step episode and no prefill: every update happens before any episode has ended.
-    agent, summary = _train(tmp_path, monkeypatch, 400, steps=400, prefill_episodes=0, train_ratio=5.0,
-                            pretrain_updates=1)  # fmt: skip
+    agent, summary = _train(
+        tmp_path, monkeypatch, 400, steps=400, prefill_episodes=0, train_ratio=5.0, pretrain_updates=1
+    )
     assert summary["episode"] == 1 and len(agent.batches) > 100
     newest = [int(b["observation"].max()) for b in agent.batches]
     assert all(n <= s for n, s in zip(newest, agent.steps_at_update, strict=True))  # nothing from the future

@@ -45,15 +45,21 @@ def test_slices_never_straddle_the_write_cursor(tmp_path: Path) -> None:
     replay.dumps(tmp_path / "rb")
     other = Replay(100, "observation", 2, slice_len=10)
     other.loads(tmp_path / "rb")
-    assert other.count == total and torch.equal(other.buffer.storage[:]["observation"],
-                                                replay.buffer.storage[:]["observation"])  # fmt: skip
+    assert other.count == total and torch.equal(
+        other.buffer.storage[:]["observation"], replay.buffer.storage[:]["observation"]
+    )
 
 
 def test_a_row_is_sampleable_as_soon_as_it_is_written() -> None:
     replay = Replay(1000, "observation", 2, slice_len=4)
     for t in range(6):  # one ongoing episode, written a step at a time as the loop does
-        replay.add(torch.full((1, 3), float(t)), torch.tensor([t % 2]), torch.tensor([0.0]),
-                   torch.tensor([t == 0]), torch.tensor([False]))  # fmt: skip
+        replay.add(
+            torch.full((1, 3), float(t)),
+            torch.tensor([t % 2]),
+            torch.tensor([0.0]),
+            torch.tensor([t == 0]),
+            torch.tensor([False]),
+        )
     seen = {int(s) for _ in range(20) for s in replay.sample(8)["observation"][..., 0].flatten()}
     assert seen == set(range(6))  # the newest row (step 5) is in some slice before the episode has ended
 
@@ -61,8 +67,13 @@ def test_a_row_is_sampleable_as_soon_as_it_is_written() -> None:
 def test_pixels_are_stored_as_uint8_one_frame_per_step() -> None:
     replay = Replay(50, "pixels", 24, slice_len=5)
     frames = torch.randint(0, 255, (12, 1, 64, 64), dtype=torch.uint8)
-    replay.add(frames, torch.zeros(12, dtype=torch.long), torch.zeros(12), torch.arange(12) == 0,
-                       torch.zeros(12, dtype=torch.bool))  # fmt: skip
+    replay.add(
+        frames,
+        torch.zeros(12, dtype=torch.long),
+        torch.zeros(12),
+        torch.arange(12) == 0,
+        torch.zeros(12, dtype=torch.bool),
+    )
     stored = replay.buffer.storage[:12]
     assert stored["pixels"].dtype == torch.uint8 and stored["pixels"].shape == (12, 1, 64, 64)
     assert torch.equal(stored["pixels"], frames)

@@ -39,14 +39,26 @@ def expected_rows(pairs: dict[str, list[tuple[int, int]]]) -> list[dict[str, int
     for i in range(len(pa)):
         for j in range(len(pb)):
             for k in range(len(pc)):
-                rows.append({f"{a}_r": pa[i][0], f"{a}_l": pa[i][1], f"{b}_r": pb[j][0], f"{b}_l": pb[j][1],
-                             f"{c}_r": pc[k][0], f"{c}_l": pc[k][1]})  # fmt: skip
+                rows.append(
+                    {
+                        f"{a}_r": pa[i][0],
+                        f"{a}_l": pa[i][1],
+                        f"{b}_r": pb[j][0],
+                        f"{b}_l": pb[j][1],
+                        f"{c}_r": pc[k][0],
+                        f"{c}_l": pc[k][1],
+                    }
+                )
     return rows
 
 
 def test_presets_carry_the_papers_levels() -> None:
-    for name, table in (("passive_walk", TABLE_3), ("passive_run", TABLE_3), ("torque_walk", TABLE_4),
-                        ("torque_run", TABLE_4)):  # fmt: skip
+    for name, table in (
+        ("passive_walk", TABLE_3),
+        ("passive_run", TABLE_3),
+        ("torque_walk", TABLE_4),
+        ("torque_run", TABLE_4),
+    ):
         actuators = preset(name).actuators
         assert {k: list(actuators[k].levels) for k in table} == table, name
 

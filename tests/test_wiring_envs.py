@@ -34,9 +34,7 @@ def _pelvis_height(sim: Simulation) -> float:
 
 def test_a_real_fall_terminates_and_nothing_else_does() -> None:
     # Passive model, VAS +400 N, GAS 0, hip +24 N·m held: it folds into a split within half a second.
-    recipe = preset(
-        "passive_walk", STATE, "control.terminate_on_fall=true", f"control.fall_height={FALL_HEIGHT}"
-    )
+    recipe = preset("passive_walk", STATE, "control.terminate_on_fall=true", f"control.fall_height={FALL_HEIGHT}")
     sim = Simulation(recipe)
     sim.reset()
     assert _pelvis_height(sim) == pytest.approx(0.81, abs=0.01)
@@ -54,8 +52,17 @@ def test_a_real_fall_terminates_and_nothing_else_does() -> None:
 
 
 def test_a_time_limit_truncates_without_terminating() -> None:
-    env = make_env(preset("torque_walk", STATE, "control.episode_steps=30", "control.terminate_on_fall=true",
-                          "control.fall_height=0.3", "control.reset_noise=0"), seed=0)  # fmt: skip
+    env = make_env(
+        preset(
+            "torque_walk",
+            STATE,
+            "control.episode_steps=30",
+            "control.terminate_on_fall=true",
+            "control.fall_height=0.3",
+            "control.reset_noise=0",
+        ),
+        seed=0,
+    )
     td = env.rollout(100, break_when_any_done=True)
     assert td.shape == (30,)
     nxt = td["next"]
@@ -89,9 +96,16 @@ def test_serial_and_parallel_envs_give_the_same_transitions() -> None:
         vec.close()
     serial, parallel = out
     assert serial.shape == parallel.shape == (2, 20)
-    for key in ("observation", ("next", "observation"), ("next", "reward"), ("next", "done"),
-                ("next", "terminated"), ("next", "truncated"), ("next", "diagnostics", "root"),
-                ("next", "diagnostics", "work_abs")):  # fmt: skip
+    for key in (
+        "observation",
+        ("next", "observation"),
+        ("next", "reward"),
+        ("next", "done"),
+        ("next", "terminated"),
+        ("next", "truncated"),
+        ("next", "diagnostics", "root"),
+        ("next", "diagnostics", "work_abs"),
+    ):
         assert torch.equal(serial[key], parallel[key]), key
     assert serial["next", "truncated"][:, 14].all()  # the time limit, then the automatic reset, in both
     # The workers are seeded apart: their reset noise, hence their first observations, differ.

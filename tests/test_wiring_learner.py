@@ -67,8 +67,9 @@ def fell():
 @pytest.fixture(scope="module")
 def timed_out():
     # The same model and action, stopped by the time limit at step 6, before the fall at step 8.
-    return _episode("passive_walk", "control.episode_steps=6", "control.terminate_on_fall=true",
-                    "control.fall_height=0.55")  # fmt: skip
+    return _episode(
+        "passive_walk", "control.episode_steps=6", "control.terminate_on_fall=true", "control.fall_height=0.55"
+    )
 
 
 def test_replay_rows_carry_the_env_flags(fell, timed_out) -> None:
@@ -124,9 +125,7 @@ def test_is_first_resets_the_recurrent_state(fell, timed_out) -> None:
         leak, leak_post, _ = wm.rssm.observe(embed, onehot.unsqueeze(0), torch.zeros_like(is_first)[None])
     assert is_first[k]
     assert torch.equal(post.h[0, k], fresh.h[0, 0])
-    assert torch.allclose(post_logits[0, k], fresh_post[0, 0]) and torch.allclose(
-        prior_logits[0, k], fresh_prior[0, 0]
-    )
+    assert torch.allclose(post_logits[0, k], fresh_post[0, 0]) and torch.allclose(prior_logits[0, k], fresh_prior[0, 0])
     assert not torch.allclose(leak.h[0, k], fresh.h[0, 0])
 
 
@@ -187,9 +186,7 @@ def test_world_model_loss_gives_the_prior_08_and_the_posterior_02_of_the_kl(head
     kl_scale, n = 0.5, B * T  # as configured above; the KL is a mean over the B·T rows
     # The prior's logits feed nothing but the KL, so even under the full loss their gradient is the balance's.
     np.testing.assert_allclose(prior_grad, kl_scale * 0.8 * d_prior / n, rtol=1e-3, atol=1e-9)
-    if (
-        heads == "kl_only"
-    ):  # the posterior's logits also reach the heads through z; without heads, only the KL
+    if heads == "kl_only":  # the posterior's logits also reach the heads through z; without heads, only the KL
         np.testing.assert_allclose(post_grad, kl_scale * 0.2 * d_post / n, rtol=1e-3, atol=1e-9)
 
 
@@ -198,9 +195,7 @@ def test_straight_through_sample_is_one_hot_forward_and_softmax_backward() -> No
     logits = torch.randn(5, 4, 6, requires_grad=True)
     z = sample_straight_through(logits)
     assert set(z.detach().unique().tolist()) == {0.0, 1.0}
-    assert torch.equal(
-        z.detach().sum(-1), torch.ones(5, 4)
-    )  # exactly one-hot: no softmax residue in the values
+    assert torch.equal(z.detach().sum(-1), torch.ones(5, 4))  # exactly one-hot: no softmax residue in the values
     w = torch.randn(5, 4, 6)
     (z * w).sum().backward()
     p = torch.softmax(logits.detach(), -1)
@@ -348,9 +343,7 @@ def test_imagination_step_samples_and_scores_the_actors_action_by_hand() -> None
     start = type(start)(torch.randn(N, wm.rssm.deter), start.z)
     torch.manual_seed(5)
     feats, logp, ent = beh.imagine(wm, start)
-    torch.manual_seed(
-        5
-    )  # the same uniforms, in the order imagine draws them: actions (H, N, 1), states (H, N, S, 1)
+    torch.manual_seed(5)  # the same uniforms, in the order imagine draws them: actions (H, N, 1), states (H, N, S, 1)
     u_action, u_state = torch.rand(2, N, 1), torch.rand(2, N, wm.rssm.stoch, 1)
     with torch.no_grad():
         p = torch.softmax(beh.actor(start.feat()), -1).double()  # (N, A): the actor's policy
@@ -369,9 +362,7 @@ def test_imagination_step_samples_and_scores_the_actors_action_by_hand() -> None
 
 def test_world_model_objective_terms_and_total_by_hand() -> None:
     # Heads replaced by constants, so that every term is hand arithmetic. B=2, T=3, a 4-dim observation of 0.5.
-    cfg = config(
-        image_scale=1.0, reward_scale=3.0, discount_scale=5.0, kl_scale=0.5, kl_free=1.0, kl_balance=0.8
-    )
+    cfg = config(image_scale=1.0, reward_scale=3.0, discount_scale=5.0, kl_scale=0.5, kl_free=1.0, kl_balance=0.8)
     torch.manual_seed(0)
     wm = WorldModel(cfg, "observation", (4,), 24)
     B, T, N = 2, 3, 6
@@ -379,9 +370,13 @@ def test_world_model_objective_terms_and_total_by_hand() -> None:
     S, K = wm.rssm.stoch, wm.rssm.classes
     logits = torch.zeros(B, T, S, K)  # posterior = prior: the KL is 0, below the free 1 nat
     total, metrics = wm.objective(
-        torch.full((B, T, 4), 0.5), torch.zeros(B, T, 8), logits, logits.clone(), torch.ones(B, T),
+        torch.full((B, T, 4), 0.5),
+        torch.zeros(B, T, 8),
+        logits,
+        logits.clone(),
+        torch.ones(B, T),
         torch.zeros(B, T),
-    )  # fmt: skip
+    )
     # image: ½·(1.5 − 0.5)² summed over the 4 dims = 2, the same on every row. reward: ½·(3 − 1)² = 2.
     # discount: BCE of logit 0 = ln 2. kl: 0.8·max(0, 1) + 0.2·max(0, 1) = 1 (free nats).
     assert set(metrics) == {"model_loss", "rec_loss", "reward_loss", "discount_loss", "kl_loss", "kl"}

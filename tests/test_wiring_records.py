@@ -95,8 +95,9 @@ def test_an_episode_records_exactly_what_the_env_did() -> None:
     assert arrays["dt"] == 0.05 and arrays["action"].tolist() == actions
     assert arrays["reward"].dtype == arrays["reward_terms/forward_velocity"].dtype == np.float32  # npz layout
     np.testing.assert_array_equal(arrays["reward"], ref["next", "reward"].flatten().numpy())
-    np.testing.assert_array_equal(arrays["reward_terms/pelvis_height"],
-                                  ref["next", "reward_terms", "pelvis_height"].flatten().numpy())  # fmt: skip
+    np.testing.assert_array_equal(
+        arrays["reward_terms/pelvis_height"], ref["next", "reward_terms", "pelvis_height"].flatten().numpy()
+    )
     np.testing.assert_array_equal(arrays["work_abs"], ref["next", "diagnostics", "work_abs"].numpy())
 
 
@@ -110,8 +111,10 @@ def test_run_episode_counts_env_steps_and_passes_explore() -> None:
 
 
 def test_play_and_run_episode_explore_by_default() -> None:
-    for call in (lambda env, a: list(play(env, a, "observation", Episode())),
-                 lambda env, a: run_episode(env, a, "observation")):  # fmt: skip
+    for call in (
+        lambda env, a: list(play(env, a, "observation", Episode())),
+        lambda env, a: run_episode(env, a, "observation"),
+    ):
         agent = Watcher()
         env = make_env(_recipe(), seed=0)
         call(env, agent)
@@ -133,8 +136,12 @@ def test_a_plain_env_records_no_extras() -> None:
     env.set_seed(0)
     ep = run_episode(env, Left(), "observation")
     assert ep.terms == {} and ep.diags == {} and ep.terminated  # pushed left, the pole falls
-    assert episode_summary(ep.arrays(0.02)) == {"distance": "", "energy_kj": "", "positive_work_kj": "",
-                                                "return": ep.total_return}  # fmt: skip
+    assert episode_summary(ep.arrays(0.02)) == {
+        "distance": "",
+        "energy_kj": "",
+        "positive_work_kj": "",
+        "return": ep.total_return,
+    }
 
 
 # ---------------------------------------------------------------- energy tables, line by line
@@ -162,7 +169,8 @@ def test_energy_table_lines() -> None:
     ]
     assert rows[0].n_runs == 2 and rows[3].n_runs == 0
     assert energy.energy_table_markdown(rows).splitlines() == [
-        "| group | v_d (m/s) | model | runs | Σ\\|P\\|dt (kJ) — compared with paper | positive work (kJ) | paper Σ (kJ) |",
+        "| group | v_d (m/s) | model | runs | Σ\\|P\\|dt (kJ) — compared with paper | positive work (kJ) "
+        "| paper Σ (kJ) |",
         "|---|---|---|---|---|---|---|",
         "| passive_walk | 1.5 | passive | 2 | 16.0 ± 2.8 | 8.0 ± 1.4 | 17.0 ± 4.7 |",
         "| torque_walk | 1.5 | torque | 2 | 62.0 ± 5.7 | 31.0 ± 4.2 | 63.6 ± 20.0 |",
@@ -174,10 +182,7 @@ def test_energy_table_lines() -> None:
         energy.energy_row("p", 2.5, "passive", [E(1.0, 1.0)]),
         energy.energy_row("t", 2.5, "torque", [E(0, 0)]),
     ]
-    assert (
-        energy.energy_table_markdown(no_work).splitlines()[-1]
-        == "| passive/torque ratio | 2.5 | | | — | | 0.11 |"
-    )
+    assert energy.energy_table_markdown(no_work).splitlines()[-1] == "| passive/torque ratio | 2.5 | | | — | | 0.11 |"
     # A speed the paper did not run: no paper values; a ratio over less than 1 kJ of torque-model work still printed.
     other = [
         energy.energy_row("p", 3.0, "passive", [E(0.2, 0.1)]),
@@ -197,9 +202,7 @@ def test_damping_share_and_table() -> None:
     assert (share.joint_kj, share.wire_kj) == pytest.approx((0.2, 0.1))
     assert (share.joint_share, share.wire_share) == pytest.approx((0.1, 0.05))
     idle = energy.damping_share(np.zeros((2, 2)), damped)
-    assert (
-        idle.joint_kj == pytest.approx(0.2) and math.isnan(idle.joint_share) and math.isnan(idle.wire_share)
-    )
+    assert idle.joint_kj == pytest.approx(0.2) and math.isnan(idle.joint_share) and math.isnan(idle.wire_share)
     other = energy.DampingShare(0.4, 0.0, 0.5, 0.0)
     rows = [("a", 2.5, "torque", [other]), ("z", 1.5, "torque", [share, other]), ("b", 1.5, "passive", [])]
     lines = energy.damping_table_markdown(rows).splitlines()
@@ -208,6 +211,4 @@ def test_damping_share_and_table() -> None:
         "| z | 1.5 | torque | 2 | 0.3 ± 0.1 | 0.1 ± 0.1 | 32% |",  # shares 0.15 and 0.5
         "| a | 2.5 | torque | 1 | 0.4 ± 0.0 | 0.0 ± 0.0 | 50% |",
     ]
-    assert lines[1] == "|---|---|---|---|---|---|---|" and lines[0].startswith(
-        "| group | v_d (m/s) | body | runs |"
-    )
+    assert lines[1] == "|---|---|---|---|---|---|---|" and lines[0].startswith("| group | v_d (m/s) | body | runs |")

@@ -71,7 +71,5 @@ def test_height_is_measured_above_the_slope_not_above_the_origin() -> None:
     step = sim.step(0)
     x = float(d.qpos[m.jnt_qposadr[m.joint("pelvis_x").id]])
     z = float(d.xpos[m.body("pelvis").id, 2]) - ground_height_below(m, d, x)
-    assert (
-        z > 0.7 and float(d.xpos[m.body("pelvis").id, 2]) < 0.7
-    )  # above z0 over the slope, below it in world z
+    assert z > 0.7 and float(d.xpos[m.body("pelvis").id, 2]) < 0.7  # above z0 over the slope, below it in world z
     assert step.terms["pelvis_height"] == 0.0

@@ -97,10 +97,16 @@ BUGS = [
 
 def copy_tree(dest: Path) -> None:
     """Copy the working tree's tracked and untracked-but-not-ignored files to ``dest``."""
-    listed = subprocess.run(
-        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
-        cwd=ROOT, capture_output=True, check=True,
-    ).stdout.decode().split("\0")  # fmt: skip
+    listed = (
+        subprocess.run(
+            ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+            cwd=ROOT,
+            capture_output=True,
+            check=True,
+        )
+        .stdout.decode()
+        .split("\0")
+    )
     for rel in filter(None, listed):
         src = ROOT / rel
         if src.is_file():
@@ -121,8 +127,12 @@ def apply(tree: Path, bug: Bug) -> str | None:
 
 def run_tests(tree: Path, tests: list[str], workers: int) -> tuple[int, float, str]:
     """pytest in ``tree`` on ``tests`` → (exit code, seconds, last lines of output)."""
-    env = {**os.environ, "PYTHONPATH": str(tree), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
-           "OMP_NUM_THREADS": "1"}  # fmt: skip
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(tree),
+        "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
+        "OMP_NUM_THREADS": "1",
+    }
     cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
     if workers > 1:
         cmd += ["-n", str(workers)]
@@ -135,17 +145,21 @@ def run_tests(tree: Path, tests: list[str], workers: int) -> tuple[int, float, s
 def check_imports_from(tree: Path) -> None:
     """The copy's tests must import the copy's embody, not an installed one."""
     env = {**os.environ, "PYTHONPATH": str(tree)}
-    where = subprocess.run([sys.executable, "-c", "import embody; print(embody.__file__)"], cwd=tree, env=env,
-                           capture_output=True, text=True, check=True).stdout.strip()  # fmt: skip
+    where = subprocess.run(
+        [sys.executable, "-c", "import embody; print(embody.__file__)"],
+        cwd=tree,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
     if not Path(where).resolve().is_relative_to(tree.resolve()):
         raise SystemExit(f"the copy imports embody from {where}, not from {tree}: fix PYTHONPATH")
 
 
 def main() -> int:
     """Run every (or one) bug; exit 1 if any is not caught or does not apply."""
-    parser = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--full", action="store_true", help="run the whole default suite for every bug")
     parser.add_argument("--bug", action="append", choices=[b.name for b in BUGS], help="only these bugs")
     parser.add_argument("-n", "--workers", type=int, default=1, help="pytest-xdist workers (default 1)")

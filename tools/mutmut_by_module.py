@@ -42,8 +42,10 @@ MODULES = {
     "embody/analysis/gait.py": ["tests/test_analysis_gait.py", "tests/test_analysis_gait_plot.py"],
     "embody/training/checkpoint.py": ["tests/test_checkpoint.py", "tests/test_wiring_learner.py"],
 }
-STATUS = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|segfault|check was interrupted"
-                    r" by user|not checked|caught by type check)\s*$")  # fmt: skip
+STATUS = re.compile(
+    r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|segfault|check was interrupted"
+    r" by user|not checked|caught by type check)\s*$"
+)
 
 
 def config(module: str, tests: list[str]) -> str:
@@ -68,8 +70,16 @@ def config(module: str, tests: list[str]) -> str:
 
 def copy_tree(dest: Path, module: str, tests: list[str]) -> None:
     """The working tree (tracked and untracked, not ignored) with pyproject's [tool.mutmut] for ``module``."""
-    listed = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
-                            capture_output=True, check=True).stdout.decode().split("\0")  # fmt: skip
+    listed = (
+        subprocess.run(
+            ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+            cwd=ROOT,
+            capture_output=True,
+            check=True,
+        )
+        .stdout.decode()
+        .split("\0")
+    )
     for rel in filter(None, listed):
         if (ROOT / rel).is_file():
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
@@ -89,11 +99,17 @@ def run_module(work: Path, module: str) -> dict:
     paths = [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p and Path(p).resolve() != ROOT]
     env["PYTHONPATH"] = os.pathsep.join(paths)
     t0 = time.time()
-    run = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", "2"], cwd=tree, env=env,
-                         capture_output=True, text=True)  # fmt: skip
+    run = subprocess.run(
+        [sys.executable, "-m", "mutmut", "run", "--max-children", "2"],
+        cwd=tree,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     seconds = time.time() - t0
-    out = subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=tree, env=env,
-                         capture_output=True, text=True).stdout  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=tree, env=env, capture_output=True, text=True
+    ).stdout
     counts: dict[str, int] = {}
     survivors = []
     for line in out.splitlines():
@@ -107,15 +123,19 @@ def run_module(work: Path, module: str) -> dict:
         print(f"{module}: mutmut produced no results (exit {run.returncode})\n{tail}", file=sys.stderr)
     killed = counts.get("killed", 0) + counts.get("timeout", 0)
     total = sum(counts.values())
-    return {"module": module, "counts": counts, "killed": killed, "total": total, "seconds": round(seconds),
-            "survivors": survivors}  # fmt: skip
+    return {
+        "module": module,
+        "counts": counts,
+        "killed": killed,
+        "total": total,
+        "seconds": round(seconds),
+        "survivors": survivors,
+    }
 
 
 def main() -> int:
     """Run the named modules (default: all, in order) and write results.json."""
-    parser = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("modules", nargs="*", help=f"some of: {', '.join(MODULES)} (default: all)")
     parser.add_argument("--work", type=Path, default=Path("/tmp/embody-mutmut"))
     args = parser.parse_args()
@@ -130,8 +150,7 @@ def main() -> int:
         results[module] = r
         results_file.write_text(json.dumps(results, indent=2))
         score = f"{100 * r['killed'] / r['total']:.0f} %" if r["total"] else "—"
-        print(f"{module}: {r['killed']}/{r['total']} killed ({score}) in {r['seconds']} s; {r['counts']}",
-              flush=True)  # fmt: skip
+        print(f"{module}: {r['killed']}/{r['total']} killed ({score}) in {r['seconds']} s; {r['counts']}", flush=True)
     return 0
 
 

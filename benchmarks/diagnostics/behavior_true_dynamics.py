@@ -1,4 +1,4 @@
-"""Open question, when the agent's defaults change: does the behaviour learner alone learn CartPole on its true dynamics?
+"""Open question, when the agent's defaults change: does the behaviour learner alone learn CartPole's true dynamics?
 
 DreamerV2's actor and critic are trained in imagination on CartPole-v1's own equations of motion instead of a
 learned world model (the evidence behind the critic's learning rate and slow-target period, docs/agent.md).
@@ -46,8 +46,7 @@ def cartpole_step(state: Tensor, push_right: Tensor) -> Tensor:
     temp = (force + M_POLE * HALF_LENGTH * theta_dot**2 * sin) / total
     theta_acc = (GRAVITY * sin - cos * temp) / (HALF_LENGTH * (4 / 3 - M_POLE * cos**2 / total))
     x_acc = temp - M_POLE * HALF_LENGTH * theta_acc * cos / total
-    return torch.stack([x + TAU * x_dot, x_dot + TAU * x_acc, theta + TAU * theta_dot,
-                        theta_dot + TAU * theta_acc], -1)  # fmt: skip
+    return torch.stack([x + TAU * x_dot, x_dot + TAU * x_acc, theta + TAU * theta_dot, theta_dot + TAU * theta_acc], -1)
 
 
 def terminated(state: Tensor) -> Tensor:
@@ -95,9 +94,10 @@ def run(seed: int, steps: int, overrides: dict[str, Any]) -> str:
     cfg = DreamerV2Config(**{"size": "tiny", **overrides, "deter": 2, "stoch": 1, "classes": 2})
     train = TrainConfig()
     behavior = Behavior(cfg, 2)
-    opts = [(module, torch.optim.AdamW(module.parameters(), lr=lr, eps=cfg.adam_eps,
-                                       weight_decay=cfg.weight_decay))
-            for module, lr in ((behavior.actor, cfg.actor_lr), (behavior.critic, cfg.critic_lr))]  # fmt: skip
+    opts = [
+        (module, torch.optim.AdamW(module.parameters(), lr=lr, eps=cfg.adam_eps, weight_decay=cfg.weight_decay))
+        for module, lr in ((behavior.actor, cfg.actor_lr), (behavior.critic, cfg.critic_lr))
+    ]
     starts = int(cfg.batch_size) * int(cfg.batch_length)
     visited: list[Tensor] = []
     episodes: list[tuple[int, int]] = []  # (env step at its end, return)
@@ -133,8 +133,9 @@ def run(seed: int, steps: int, overrides: dict[str, Any]) -> str:
     return summary(seed, steps, behavior, cfg.discount, episodes, torch.stack(visited))
 
 
-def summary(seed: int, steps: int, behavior: Any, discount: float, episodes: list[tuple[int, int]],
-            visited: Tensor) -> str:  # fmt: skip
+def summary(
+    seed: int, steps: int, behavior: Any, discount: float, episodes: list[tuple[int, int]], visited: Tensor
+) -> str:
     """Curve per 2,000 steps, last-10 mean, feedback gains and the critic against Monte-Carlo returns."""
     curve = []
     for lo in range(0, steps, 2000):
@@ -150,10 +151,12 @@ def summary(seed: int, steps: int, behavior: Any, discount: float, episodes: lis
         mc = monte_carlo(behavior, probe, discount)
     err = value - mc
     corr = float(torch.corrcoef(torch.stack([value, mc]))[0, 1])
-    return (f"seed {seed}: mean return per 2k steps {' '.join(curve)} | last-10 mean {sum(last) / len(last):.1f}"
-            f" | gains x {gains[0]:+.1f} ẋ {gains[1]:+.1f} θ {gains[2]:+.1f} θ̇ {gains[3]:+.1f} | critic"
-            f" {value.mean():.1f} vs Monte Carlo {mc.mean():.1f} (rmse {err.pow(2).mean().sqrt():.1f},"
-            f" corr {corr:.2f})")  # fmt: skip
+    return (
+        f"seed {seed}: mean return per 2k steps {' '.join(curve)} | last-10 mean {sum(last) / len(last):.1f}"
+        f" | gains x {gains[0]:+.1f} ẋ {gains[1]:+.1f} θ {gains[2]:+.1f} θ̇ {gains[3]:+.1f} | critic"
+        f" {value.mean():.1f} vs Monte Carlo {mc.mean():.1f} (rmse {err.pow(2).mean().sqrt():.1f},"
+        f" corr {corr:.2f})"
+    )
 
 
 def main() -> int:

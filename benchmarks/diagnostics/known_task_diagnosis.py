@@ -97,8 +97,9 @@ def main() -> int:
     task = args.run.parent.name
     recipe = yaml.safe_load((args.run / "recipe.resolved.yaml").read_text())
     env = GymEnv(task)
-    agent = make_agent(DreamerV2Config(**{**recipe["agent"], "compile": False}),
-                       env.observation_spec, env.action_spec, "cpu")  # fmt: skip
+    agent = make_agent(
+        DreamerV2Config(**{**recipe["agent"], "compile": False}), env.observation_spec, env.action_spec, "cpu"
+    )
     capacity = saved_replay_capacity(args.run / "checkpoints")
     if capacity is None:
         raise SystemExit(f"{args.run}: no checkpoint with a replay")
@@ -134,15 +135,15 @@ def main() -> int:
     for name, mask in groups.items():
         if mask.any():
             print(f"  ĉ on {name} ({int(mask.sum())}): mean {float(cont[mask].mean()):.3f}")
-    print(
-        f"  ĉ on the other rows: mean {float(cont[~terminal].mean()):.3f}; ROC AUC {auc(-cont, terminal):.3f}"
-    )
+    print(f"  ĉ on the other rows: mean {float(cont[~terminal].mean()):.3f}; ROC AUC {auc(-cont, terminal):.3f}")
     whole = ~first[:, 1:].any(1)  # slices without a reset inside
     with torch.no_grad():
         errors = prediction_errors(wm, obs[whole], action[whole])
     spread = final.std(0)
-    print("  RMSE per observation dimension, × its std in the replay (filtered; then 1, 5, 15 steps imagined "
-          "from the real actions):")  # fmt: skip
+    print(
+        "  RMSE per observation dimension, × its std in the replay (filtered; then 1, 5, 15 steps imagined "
+        "from the real actions):"
+    )
     for d in range(len(spread)):
         print(f"    dim {d}: " + ", ".join(f"{float(e[d] / spread[d]):.2f}" for e in errors))
     if task == "CartPole-v1":  # how sharply the head sees the track's end coming
@@ -161,17 +162,21 @@ def main() -> int:
         recent = ~terminal & ~first.reshape(-1) & (torch.arange(len(terminal)) >= len(terminal) // 2)
         gains = feedback_gains(final[recent], logits[recent, 1] - logits[recent, 0])
         spread = final[recent].std(0)
-        print("  the policy as state feedback, on the replay's later half: logit(push right) − logit(push left) ≈ "
-              + ", ".join(f"{g:+.2f}·{n}" for g, n in zip(gains[:-1].tolist(), CARTPOLE_DIMS, strict=True))
-              + f", bias {gains[-1]:+.2f}; each gain × its std: "
-              + ", ".join(f"{float(g * sd):+.2f}" for g, sd in zip(gains[:-1], spread, strict=True)))  # fmt: skip
+        print(
+            "  the policy as state feedback, on the replay's later half: logit(push right) − logit(push left) ≈ "
+            + ", ".join(f"{g:+.2f}·{n}" for g, n in zip(gains[:-1].tolist(), CARTPOLE_DIMS, strict=True))
+            + f", bias {gains[-1]:+.2f}; each gain × its std: "
+            + ", ".join(f"{float(g * sd):+.2f}" for g, sd in zip(gains[:-1], spread, strict=True))
+        )
         outward = final[:, 0] * final[:, 1] > 0
         cells = []
         for lo, hi in zip(edges[:-2:2], edges[2::2], strict=True):
             mask = ~terminal & (x >= lo) & (x < hi)
             if (mask & outward).any() and (mask & ~outward).any():
-                cells.append(f"[{lo}, {hi}) {float(value[mask & outward].mean()):.1f} / "
-                             f"{float(value[mask & ~outward].mean()):.1f}")  # fmt: skip
+                cells.append(
+                    f"[{lo}, {hi}) {float(value[mask & outward].mean()):.1f} / "
+                    f"{float(value[mask & ~outward].mean()):.1f}"
+                )
         print("  critic value moving outward / inward, by |x|: " + ", ".join(cells))
     return 0
 

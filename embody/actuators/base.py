@@ -74,9 +74,7 @@ class JointMotor(Actuator):
         if c.positive == words[1]:
             self.words = (words[1], words[0])
             return -1.0
-        raise ValueError(
-            f"positive: '{c.positive}' is not a direction of '{c.mount}'; use {words[0]} or {words[1]}"
-        )
+        raise ValueError(f"positive: '{c.positive}' is not a direction of '{c.mount}'; use {words[0]} or {words[1]}")
 
     def build(self, ctx: BuildContext) -> list[str]:
         """Add the motors; return their actuator names, right side first."""

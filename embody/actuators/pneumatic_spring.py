@@ -40,7 +40,9 @@ class PneumaticSpringConfig(ActuatorConfig):
     insertion: str = "vas.insertion"
     stiffness: float = Field(8000.0, ge=0, le=1e6, description="series spring [N/m]")
     damping: float = Field(100.0, ge=0, le=1e4, description="series damper [N·s/m]")
-    slack: float = Field(0.0, ge=-0.1, le=0.1, description="wire length beyond the standing-pose length before it pulls [m]")
+    slack: float = Field(
+        0.0, ge=-0.1, le=0.1, description="wire length beyond the standing-pose length before it pulls [m]"
+    )
     travel: float = Field(
         0.08, gt=0, le=0.5, description="piston stroke [m]; must let the wire stretch to the largest pull level"
     )
@@ -50,9 +52,7 @@ class PneumaticSpringConfig(ActuatorConfig):
         0.5, ge=0, le=100, description="reflected inertia of the cylinder's air and rod [kg]"
     )
     piston_damping: float = Field(100.0, ge=0, le=1e4, description="cylinder viscous friction [N·s/m]")
-    limit_solref: Solref = Field(
-        (0.002, 1.0), description="end-stop stiffness (time constant, damping ratio)"
-    )
+    limit_solref: Solref = Field((0.002, 1.0), description="end-stop stiffness (time constant, damping ratio)")
     levels: list[Annotated[float, Field(ge=-1e4, le=1e4)]] = Field([400.0, 0.0, -400.0], min_length=1, max_length=16)
 
     def driven_mounts(self) -> list[str]:

@@ -15,7 +15,9 @@ class QuasiDirectDriveConfig(JointMotorConfig):
     type: Literal["quasi_direct_drive"] = "quasi_direct_drive"
     mount: str = "hip"
     armature: float = Field(1.22e-2, ge=0, le=100, description="reflected rotor inertia [kg·m²]")
-    levels: list[Annotated[float, Field(ge=-1e4, le=1e4)]] = Field([24.0, 18.0, -18.0, -24.0], min_length=1, max_length=16)
+    levels: list[Annotated[float, Field(ge=-1e4, le=1e4)]] = Field(
+        [24.0, 18.0, -18.0, -24.0], min_length=1, max_length=16
+    )
 
 
 def make_quasi_direct_drive(name: str, config: QuasiDirectDriveConfig) -> JointMotor:

@@ -17,9 +17,7 @@ class ServoConfig(JointMotorConfig):
     damping: float = Field(ge=0, le=1e4, description="joint viscous damping [N·m·s/rad]; required")
     # MuJoCo scales a limit's stiffness by the joint's inertia: with a 22.83 kg·m² rotor a 20 ms limit still
     # stops 753 N·m within a degree, while a stiffer one turns each stop into a torque spike of thousands N·m.
-    limit_solref: Solref | None = Field(
-        (0.02, 1.0), description="joint-limit (time constant, damping ratio)"
-    )
+    limit_solref: Solref | None = Field((0.02, 1.0), description="joint-limit (time constant, damping ratio)")
 
 
 def make_servo(name: str, config: ServoConfig) -> JointMotor:

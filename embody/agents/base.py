@@ -17,7 +17,9 @@ class Agent(ABC):
     """
 
     capabilities: frozenset[str] = frozenset()
-    sequence_shape: tuple[int, int] | None = None  # (batch size, sequence length) of `update` batches; None: no learning
+    sequence_shape: tuple[int, int] | None = (
+        None  # (batch size, sequence length) of `update` batches; None: no learning
+    )
 
     def resolved(self) -> dict[str, Any]:
         """Settings this agent chose when it was built, from the machine or the observations (its ``auto``

@@ -49,8 +49,6 @@ class RandomAgent(Agent):
         """No learned state to restore."""
 
 
-def make_random(
-    config: RandomConfig, observation_spec: Any, action_spec: Any, device: Any = "cpu"
-) -> RandomAgent:
+def make_random(config: RandomConfig, observation_spec: Any, action_spec: Any, device: Any = "cpu") -> RandomAgent:
     """Registry factory for the ``random`` agent type."""
     return RandomAgent(action_spec)

@@ -73,9 +73,7 @@ def damping_table_markdown(rows: Sequence[tuple[str, float, str, Sequence[Dampin
         joint = mean_sd([s.joint_kj for s in shares])
         wire = mean_sd([s.wire_kj for s in shares])
         share = float(np.mean([s.joint_share + s.wire_share for s in shares])) if shares else float("nan")
-        lines.append(
-            f"| {group} | {speed:g} | {body} | {len(shares)} | {_pm(joint)} | {_pm(wire)} | {share:.0%} |"
-        )
+        lines.append(f"| {group} | {speed:g} | {body} | {len(shares)} | {_pm(joint)} | {_pm(wire)} | {share:.0%} |")
     return "\n".join(lines)
 
 

@@ -53,16 +53,23 @@ def joint_speed_table(path: Path) -> str:
         raise RunError(f"{path}: no level-ground evaluation; run `embody eval {path}` first")
     rate = np.concatenate([np.diff(e["joint_angles"], axis=0) / float(e["dt"]) for e in episodes])
     # in each actuator's own convention: + is the direction its positive levels drive
-    flip = {a.mount for a in recipe.actuators.values()
-            if getattr(a, "positive", None) and a.positive != directions[a.mount][0]}  # fmt: skip
+    flip = {
+        a.mount
+        for a in recipe.actuators.values()
+        if getattr(a, "positive", None) and a.positive != directions[a.mount][0]
+    }
     rate *= np.array([-1.0 if j in flip else 1.0 for _ in SIDES for j in joints])
     limits = speed_limits(recipe)
 
     def cell(pm: tuple[float, float] | None) -> str:
         return f"{pm[0]:.2f} / {pm[1]:.2f}" if pm else "—"
 
-    lines = [f"{path}: {len(episodes)} level-ground episodes, dθ/dt in rad/s (p95 / max)", "",
-             "| side | joint | + direction | − direction | servo limit τ/c (+, −) |", "|---|---|---|---|---|"]  # fmt: skip
+    lines = [
+        f"{path}: {len(episodes)} level-ground episodes, dθ/dt in rad/s (p95 / max)",
+        "",
+        "| side | joint | + direction | − direction | servo limit τ/c (+, −) |",
+        "|---|---|---|---|---|",
+    ]
     for i, (side, joint) in enumerate((s, j) for s in SIDES for j in joints):
         up, down = percentile_and_max(rate[:, i])
         limit = f"{limits[joint][0]:.2f}, {limits[joint][1]:.2f}" if joint in limits else "—"

@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from embody.errors import RunError
 from embody import rundir
+from embody.errors import RunError
 from embody.rundir import RunDir
 
 PAPER_PRESET = re.compile(r"(passive|torque)_(walk|run)(_state)?")

@@ -17,10 +17,15 @@ GAITS = ("walking", "running")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the analyze options."""
-    parser.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR", help="run directories (or folders of them)")
+    parser.add_argument(
+        "run_dirs", nargs="+", type=Path, metavar="RUN_DIR", help="run directories (or folders of them)"
+    )
     parser.add_argument("-o", "--output", type=Path, metavar="REPORT_DIR", help="where to write the report")
-    parser.add_argument("--joint-speeds", action="store_true",
-                        help="print each run's joint speeds against its servos' limits instead of a report")  # fmt: skip
+    parser.add_argument(
+        "--joint-speeds",
+        action="store_true",
+        help="print each run's joint speeds against its servos' limits instead of a report",
+    )
     parser.add_argument(
         "--human-reference",
         action="append",

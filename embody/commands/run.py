@@ -1,8 +1,8 @@
 """Train an agent on a recipe: `embody run RECIPE`; running it again resumes an unfinished run.
 
 The run directory is runs/<recipe name>/seed<k>/ (recipe.resolved.yaml, meta.json, metrics.csv, eval.csv, tb/,
-checkpoints/, episodes/, learning_curve.png, DONE; LOCK while a process trains it). A finished run is kept unless --force is given. Ctrl-C
-(or SIGTERM) saves a checkpoint first. Full scale on a GPU is `--device cuda --size paper`.
+checkpoints/, episodes/, learning_curve.png, DONE; LOCK while a process trains it). A finished run is kept unless
+--force is given. Ctrl-C (or SIGTERM) saves a checkpoint first. Full scale on a GPU is `--device cuda --size paper`.
 """
 
 from __future__ import annotations
@@ -24,8 +24,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--size", choices=["tiny", "dmc", "paper"], help="agent size preset (agent.size)")
     parser.add_argument("--steps", type=int, help="env-step budget (train.steps)")
     parser.add_argument("--seed", type=int, help="seed (train.seed); also names the run dir seed<k>")
-    parser.add_argument("--device", choices=["auto", "cpu", "cuda"], default="auto",
-                        help="where the agent learns; auto = cuda if available (the simulator stays on the CPU)")  # fmt: skip
+    parser.add_argument(
+        "--device",
+        choices=["auto", "cpu", "cuda"],
+        default="auto",
+        help="where the agent learns; auto = cuda if available (the simulator stays on the CPU)",
+    )
     parser.add_argument("--out", default="runs", help="root of the run directories (default: runs/)")
     parser.add_argument("--force", action="store_true", help="overwrite a finished (or any existing) run")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -81,15 +85,25 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         with runlock.hold(run.lock), _sigterm_as_ctrl_c():  # a second process exits 2 naming us
-            summary = train(env_factory, recipe.agent, recipe.train, run_dir, device=device,
-                            recipe_yaml=recipes.dump(recipe), force=args.force, progress=not args.no_progress)  # fmt: skip
+            summary = train(
+                env_factory,
+                recipe.agent,
+                recipe.train,
+                run_dir,
+                device=device,
+                recipe_yaml=recipes.dump(recipe),
+                force=args.force,
+                progress=not args.no_progress,
+            )
     except KeyboardInterrupt:
         write_learning_curve(run)
         print(f"\ninterrupted: checkpoint saved in {run_dir}; run the same command to resume")
         return 130
     curve = write_learning_curve(run)
-    print(f"{run_dir}: {summary['env_step']} env steps, {summary['episode']} episodes, "
-          f"{summary['updates']} updates, {summary['steps_per_second']:.1f} steps/s")  # fmt: skip
+    print(
+        f"{run_dir}: {summary['env_step']} env steps, {summary['episode']} episodes, "
+        f"{summary['updates']} updates, {summary['steps_per_second']:.1f} steps/s"
+    )
     if curve is not None:
         print(f"learning curve: {curve}")
     if learned := learning_summary(run, recipe.train.prefill_episodes):
@@ -107,8 +121,10 @@ def learning_summary(run: RunDir, prefill_episodes: int) -> str | None:
     random_returns = metrics.get("return", [])[:prefill_episodes]
     if not len(random_returns) or not len(evals.get("return", [])):
         return None
-    return (f"return: random policy {random_returns.mean():.1f} (mean of the {len(random_returns)} prefill "
-            f"episodes); greedy policy {evals['return'][-1]:.1f} (evaluation at env step {evals['env_step'][-1]:.0f})")
+    return (
+        f"return: random policy {random_returns.mean():.1f} (mean of the {len(random_returns)} prefill "
+        f"episodes); greedy policy {evals['return'][-1]:.1f} (evaluation at env step {evals['env_step'][-1]:.0f})"
+    )
 
 
 def write_learning_curve(run: RunDir) -> Path | None:

@@ -22,36 +22,36 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """FILE..., the plan's flags, the run flags passed through, and each executor's flags."""
     parser.add_argument("files", nargs="+", type=Path, metavar="FILE", help="a sweep YAML, or recipe YAMLs")
     parser.add_argument("--seeds", type=int, nargs="+", help="seeds (overrides the sweep file's)")
-    parser.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
-                        help="e.g. rewards.forward_velocity.target=1.5,2.5")  # fmt: skip
     parser.add_argument(
-        "--set", action="append", default=[], metavar="KEY=VALUE", help="override for every job"
+        "--grid", action="append", default=[], metavar="KEY=V1,V2", help="e.g. rewards.forward_velocity.target=1.5,2.5"
     )
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override for every job")
     parser.add_argument("--size", choices=["tiny", "dmc", "paper"])
     parser.add_argument("--steps", type=int)
     parser.add_argument("--device", choices=["auto", "cpu", "cuda"], default="auto")
     parser.add_argument("--out", default="runs")
-    parser.add_argument(
-        "--dry-run", action="store_true", help="print the jobs and their commands, run nothing"
-    )
+    parser.add_argument("--dry-run", action="store_true", help="print the jobs and their commands, run nothing")
     parser.add_argument("--status", action="store_true", help="print where every job stands, run nothing")
     parser.add_argument("--executor", choices=["local", "ray", "slurm"], default="local")
     parser.add_argument("--retries", type=int, default=1, help="reruns of a failed job (default 1)")
     parser.add_argument("--jobs", type=int, default=1, help="jobs at once (local; SLURM array parallelism)")
-    parser.add_argument("--threads-per-job", type=int,
-                        help="CPU threads of each job (default 1; ray: --cpus-per-job)")  # fmt: skip
-    parser.add_argument("--cpus-per-job", type=float, help="ray: CPUs per task (default: --threads-per-job); "
-                        "slurm: --cpus-per-task")  # fmt: skip
-    parser.add_argument("--gpus-per-job", type=float,
-                        help="ray: GPUs per task (0.5 packs two runs on a GPU); slurm: --gpus-per-node")  # fmt: skip
+    parser.add_argument("--threads-per-job", type=int, help="CPU threads of each job (default 1; ray: --cpus-per-job)")
+    parser.add_argument(
+        "--cpus-per-job", type=float, help="ray: CPUs per task (default: --threads-per-job); slurm: --cpus-per-task"
+    )
+    parser.add_argument(
+        "--gpus-per-job", type=float, help="ray: GPUs per task (0.5 packs two runs on a GPU); slurm: --gpus-per-node"
+    )
     parser.add_argument("--address", help="ray: the cluster to join (default: a Ray started here)")
     parser.add_argument("--partition", help="slurm: partition (else the sweep file's slurm: section)")
-    parser.add_argument(
-        "--time", type=int, metavar="MIN", help="slurm: wall-clock limit of each job in minutes"
-    )
+    parser.add_argument("--time", type=int, metavar="MIN", help="slurm: wall-clock limit of each job in minutes")
     parser.add_argument("--slurm-folder", type=Path, help="slurm: submitit's logs (default: OUT/.submitit)")
-    parser.add_argument("--slurm-cluster", choices=["slurm", "local"], default="slurm",
-                        help="slurm: 'local' runs the array here through submitit's local executor (testing)")  # fmt: skip
+    parser.add_argument(
+        "--slurm-cluster",
+        choices=["slurm", "local"],
+        default="slurm",
+        help="slurm: 'local' runs the array here through submitit's local executor (testing)",
+    )
     parser.add_argument("--wait", action="store_true", help="slurm: wait for the array to end")
 
 
@@ -99,8 +99,11 @@ def _report(total: int) -> object:
                 flush=True,
             )
         else:
-            print(f"[{count[0]}/{total}] {outcome.label}: FAILED, exit {outcome.returncode} after {tries}: "
-                  f"{outcome.message} (log: {outcome.log})", flush=True)  # fmt: skip
+            print(
+                f"[{count[0]}/{total}] {outcome.label}: FAILED, exit {outcome.returncode} after {tries}: "
+                f"{outcome.message} (log: {outcome.log})",
+                flush=True,
+            )
 
     return report
 
@@ -115,8 +118,14 @@ def run(args: argparse.Namespace) -> int:
     if args.status:
         from embody.sweep.status import job_status, table
 
-        print(table([job_status(j, out, None if j.run_dir(out).recipe.exists() else planned_steps(j, args.steps))
-                     for j in jobs]))  # fmt: skip
+        print(
+            table(
+                [
+                    job_status(j, out, None if j.run_dir(out).recipe.exists() else planned_steps(j, args.steps))
+                    for j in jobs
+                ]
+            )
+        )
         return 0
     extra = ["--out", out, "--device", args.device, "--no-progress"]
     extra += ["--size", args.size] if args.size else []
@@ -139,9 +148,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         outcomes = _execute(args, todo, out, extra, slurm)
     except KeyboardInterrupt:
-        print(
-            "\ninterrupted: the running jobs saved a checkpoint; rerun the sweep to resume them", flush=True
-        )
+        print("\ninterrupted: the running jobs saved a checkpoint; rerun the sweep to resume them", flush=True)
         return 130
     if outcomes is None:
         return 0
@@ -157,28 +164,51 @@ def _execute(args: argparse.Namespace, todo: list, out: str, extra: list[str], s
     if args.executor == "local":
         from embody.sweep import local
 
-        return local.run(todo, out, extra, parallel=args.jobs, threads=args.threads_per_job or 1,
-                         retries=args.retries, report=report)  # fmt: skip
+        return local.run(
+            todo, out, extra, parallel=args.jobs, threads=args.threads_per_job or 1, retries=args.retries, report=report
+        )
     if args.executor == "ray":
         from embody.sweep import ray_tasks
 
         cpus = args.cpus_per_job or args.threads_per_job or 1
-        return ray_tasks.run(todo, out, extra, address=args.address, cpus=cpus, gpus=args.gpus_per_job or 0,
-                             threads=args.threads_per_job or max(1, int(cpus)), retries=args.retries,
-                             report=report)  # fmt: skip
+        return ray_tasks.run(
+            todo,
+            out,
+            extra,
+            address=args.address,
+            cpus=cpus,
+            gpus=args.gpus_per_job or 0,
+            threads=args.threads_per_job or max(1, int(cpus)),
+            retries=args.retries,
+            report=report,
+        )
     from embody.sweep import slurm as on_slurm
 
     if args.gpus_per_job is not None and args.gpus_per_job != int(args.gpus_per_job):
-        raise UserError(
-            f"--gpus-per-job {args.gpus_per_job}: SLURM gives whole GPUs (use --executor ray to share)"
-        )
-    section = slurm.model_copy(update={k: v for k, v in {
-        "partition": args.partition, "time": args.time,
-        "gpus_per_job": None if args.gpus_per_job is None else int(args.gpus_per_job),
-        "cpus_per_job": None if args.cpus_per_job is None else int(args.cpus_per_job)}.items() if v is not None})  # fmt: skip
+        raise UserError(f"--gpus-per-job {args.gpus_per_job}: SLURM gives whole GPUs (use --executor ray to share)")
+    section = slurm.model_copy(
+        update={
+            k: v
+            for k, v in {
+                "partition": args.partition,
+                "time": args.time,
+                "gpus_per_job": None if args.gpus_per_job is None else int(args.gpus_per_job),
+                "cpus_per_job": None if args.cpus_per_job is None else int(args.cpus_per_job),
+            }.items()
+            if v is not None
+        }
+    )
     folder = args.slurm_folder or Path(out) / ".submitit"
-    submitted = on_slurm.submit(todo, out, extra, section=section, parallel=args.jobs, retries=args.retries,
-                                folder=folder, cluster=args.slurm_cluster)  # fmt: skip
+    submitted = on_slurm.submit(
+        todo,
+        out,
+        extra,
+        section=section,
+        parallel=args.jobs,
+        retries=args.retries,
+        folder=folder,
+        cluster=args.slurm_cluster,
+    )
     array = str(submitted[0].job_id).split("_")[0] if submitted else "?"
     print(
         f"submitted {len(submitted)} tasks as job {array} (submitit logs: {folder}); "

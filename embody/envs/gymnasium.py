@@ -29,9 +29,7 @@ class EmbodyGymEnv(gymnasium.Env):
         self.action_space = gymnasium.spaces.Discrete(self.sim.num_actions)
         self.metadata = {**self.metadata, "render_fps": round(1 / self.sim.control_dt)}
 
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict]:
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         """Stand the robot up; `seed` seeds the reset noise."""
         super().reset(seed=seed)
         if seed is not None:

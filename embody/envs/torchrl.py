@@ -23,9 +23,7 @@ from embody.sim.simulation import Simulation
 class EmbodyEnv(EnvBase):
     """A recipe as a TorchRL environment; episodes end by truncation after `control.episode_steps`."""
 
-    def __init__(
-        self, recipe: BaseModel, device: str | torch.device = "cpu", seed: int | None = None
-    ) -> None:
+    def __init__(self, recipe: BaseModel, device: str | torch.device = "cpu", seed: int | None = None) -> None:
         super().__init__(device=device, batch_size=torch.Size([]))
         self.sim = Simulation(recipe)
         self.control_dt = self.sim.control_dt
@@ -44,9 +42,7 @@ class EmbodyEnv(EnvBase):
         diag = {k: Unbounded(shape=(n,), dtype=torch.float64) for k, n in shapes.items()}
         diag["contacts"] = Categorical(2, shape=(shapes["contacts"],), dtype=torch.bool)
         terms = {t.name: Unbounded(shape=(1,), dtype=torch.float32) for t in sim.composed.rewards}
-        self.observation_spec = Composite(
-            **obs, diagnostics=Composite(**diag), reward_terms=Composite(**terms)
-        )
+        self.observation_spec = Composite(**obs, diagnostics=Composite(**diag), reward_terms=Composite(**terms))
         self.action_spec = OneHot(sim.num_actions, dtype=torch.int64)
         self.reward_spec = Unbounded(shape=(1,), dtype=torch.float32)
         flag = Categorical(2, shape=(1,), dtype=torch.bool)

@@ -17,6 +17,7 @@ from embody.rundir import RunDir, make
 
 class SlurmSection(StrictModel):
     """The `slurm:` section of a sweep file: what each array task asks SLURM for (flags override it)."""
+
     partition: str | None = None
     time: int | None = Field(None, gt=0, description="[min] wall-clock limit of each job")
     gpus_per_job: int | None = Field(None, ge=0)
@@ -25,6 +26,7 @@ class SlurmSection(StrictModel):
 
 class SweepFile(StrictModel):
     """A sweep YAML: recipes (relative to the file), seeds, a grid of recipe fields, and common overrides."""
+
     recipes: list[str] = Field(min_length=1)
     seeds: list[int] = [0]
     grid: dict[str, list[Any]] = {}

@@ -2,7 +2,8 @@
 
 Every executor calls `run_job` (in a thread, a Ray task or a SLURM array task), so every executor writes the
 same files: the run's output goes to its run directory's `run.log`, and each attempt adds a line to its
-`attempts.jsonl` (host, PID, the launching process, start and end times, exit code). `embody run` itself holds the run's lock.
+`attempts.jsonl` (host, PID, the launching process, start and end times, exit code). `embody run` itself holds the
+run's lock.
 """
 
 from __future__ import annotations
@@ -81,11 +82,11 @@ def run_job(job: Job, out: str, extra: list[str], env: dict[str, str], retries: 
     for attempt in range(1, retries + 2):
         start = time.time()
         with run.log.open("a") as log:
-            log.write(f"== attempt {attempt} on {host} at {time.strftime('%Y-%m-%d %H:%M:%S')}: "
-                      f"{' '.join(argv)}\n")  # fmt: skip
+            log.write(f"== attempt {attempt} on {host} at {time.strftime('%Y-%m-%d %H:%M:%S')}: {' '.join(argv)}\n")
             log.flush()
-            proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                    env={**os.environ, **env})  # fmt: skip
+            proc = subprocess.Popen(
+                argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env={**os.environ, **env}
+            )
             rc = proc.wait()
         record = {
             "attempt": attempt,

@@ -53,9 +53,16 @@ class GpuPool:
 
 
 def run(
-    jobs: list[Job], out: str, extra: list[str], *, parallel: int, threads: int, retries: int,
-    gpus: list[str] | None = None, report: Callable[[Outcome], None] = print,
-) -> list[Outcome]:  # fmt: skip
+    jobs: list[Job],
+    out: str,
+    extra: list[str],
+    *,
+    parallel: int,
+    threads: int,
+    retries: int,
+    gpus: list[str] | None = None,
+    report: Callable[[Outcome], None] = print,
+) -> list[Outcome]:
     """Run `jobs`, `parallel` at a time; call `report` as each ends; return the outcomes in the order they end."""
     pool = GpuPool(visible_gpus() if gpus is None else gpus)
 

@@ -15,9 +15,17 @@ from embody.sweep.job import Outcome, job_env, run_job
 
 
 def run(
-    jobs: list[Job], out: str, extra: list[str], *, address: str | None, cpus: float, gpus: float, threads: int,
-    retries: int, report: Callable[[Outcome], None] = print,
-) -> list[Outcome]:  # fmt: skip
+    jobs: list[Job],
+    out: str,
+    extra: list[str],
+    *,
+    address: str | None,
+    cpus: float,
+    gpus: float,
+    threads: int,
+    retries: int,
+    report: Callable[[Outcome], None] = print,
+) -> list[Outcome]:
     """Run `jobs` as Ray tasks on the cluster at `address` (a Ray already started here, or a new local one)."""
     try:
         import ray

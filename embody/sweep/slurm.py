@@ -32,9 +32,17 @@ def parameters(section: SlurmSection, *, parallel: int, name: str) -> dict[str, 
 
 
 def submit(
-    jobs: list[Job], out: str, extra: list[str], *, section: SlurmSection, parallel: int, retries: int,
-    folder: Path, cluster: str = "slurm", name: str = "embody",
-) -> list[Any]:  # fmt: skip
+    jobs: list[Job],
+    out: str,
+    extra: list[str],
+    *,
+    section: SlurmSection,
+    parallel: int,
+    retries: int,
+    folder: Path,
+    cluster: str = "slurm",
+    name: str = "embody",
+) -> list[Any]:
     """Submit `jobs` as one array job (its logs and pickles in `folder`); the submitit jobs, one per task."""
     try:
         import submitit

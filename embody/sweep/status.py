@@ -93,14 +93,18 @@ def table(rows: list[JobStatus]) -> str:
     """The rows as an aligned text table with a header and a count of jobs in each state."""
     header = ("job", "state", "env steps", "last return", "host", "log")
     lines = [
-        (r.label, r.state, f"{r.steps:,} / {r.budget:,}" if r.budget else f"{r.steps:,}",
-         "-" if r.last_return is None else f"{r.last_return:.2f}", r.host, _shown(r.log))
+        (
+            r.label,
+            r.state,
+            f"{r.steps:,} / {r.budget:,}" if r.budget else f"{r.steps:,}",
+            "-" if r.last_return is None else f"{r.last_return:.2f}",
+            r.host,
+            _shown(r.log),
+        )
         for r in rows
-    ]  # fmt: skip
-    widths = [max(len(c) for c in column) for column in zip(header, *lines, strict=True)]
-    text = [
-        "  ".join(c.ljust(w) for c, w in zip(line, widths, strict=True)).rstrip() for line in [header, *lines]
     ]
+    widths = [max(len(c) for c in column) for column in zip(header, *lines, strict=True)]
+    text = ["  ".join(c.ljust(w) for c, w in zip(line, widths, strict=True)).rstrip() for line in [header, *lines]]
     counts = {s: sum(r.state == s for r in rows) for s in ("finished", "running", "failed", "pending")}
     text.append(", ".join(f"{n} {s}" for s, n in counts.items()) + f" of {len(rows)} jobs")
     return "\n".join(text)

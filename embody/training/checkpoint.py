@@ -41,9 +41,7 @@ def save_checkpoint(root: Path, agent: Any, replay: Any, counters: dict[str, Any
     name = f"step{counters['env_step']:010d}-{time.time_ns()}"
     tmp = root / f"{name}.tmp"
     tmp.mkdir()
-    torch.save(
-        {"agent": agent.state_dict(), "counters": dict(counters), "rng": _rng_state()}, tmp / "state.pt"
-    )
+    torch.save({"agent": agent.state_dict(), "counters": dict(counters), "rng": _rng_state()}, tmp / "state.pt")
     replay.dumps(tmp / "replay")
     os.replace(tmp, root / name)
     _write_atomic(root / "latest", name)
@@ -125,8 +123,9 @@ def load_checkpoint(root: Path, agent: Any, replay: Any) -> dict[str, Any]:
             try:
                 replay.loads(path / "replay")
             except Exception as exc:  # a damaged replay is as unusable as a damaged state
-                raise RunError(f"{path / 'replay'}: unreadable replay buffer ({type(exc).__name__}: "
-                               f"{_first_line(exc)})") from None  # fmt: skip
+                raise RunError(
+                    f"{path / 'replay'}: unreadable replay buffer ({type(exc).__name__}: {_first_line(exc)})"
+                ) from None
         except RunError as exc:
             errors.append(str(exc))
             _fall_back(str(exc), found[i + 1 :])
@@ -168,8 +167,9 @@ def read_rows(path: Path, keep: Callable[[dict[str, str]], bool] | None = None) 
 def git_commit() -> str | None:
     """The git commit of the embody source tree, if it is a git checkout."""
     try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent, capture_output=True,
-                             text=True, timeout=5)  # fmt: skip
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent, capture_output=True, text=True, timeout=5
+        )
         return out.stdout.strip() or None if out.returncode == 0 else None
     except (OSError, subprocess.SubprocessError):
         return None
@@ -182,9 +182,15 @@ def write_meta(path: Path, *, resume: bool = False, **extra: Any) -> None:
     import tensordict
     import torchrl
 
-    meta = {"embody_version": __version__, "git_commit": git_commit(), "torch": torch.__version__,
-            "torchrl": torchrl.__version__, "tensordict": tensordict.__version__,
-            "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **extra}  # fmt: skip
+    meta = {
+        "embody_version": __version__,
+        "git_commit": git_commit(),
+        "torch": torch.__version__,
+        "torchrl": torchrl.__version__,
+        "tensordict": tensordict.__version__,
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        **extra,
+    }
     if resume:
         try:
             first = json.loads(path.read_text())

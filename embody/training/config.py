@@ -20,9 +20,7 @@ class TrainConfig(StrictModel):
     pretrain_updates: int = Field(1, ge=0)  # updates right after the prefill
     eval_every: int = Field(10_000, ge=0)  # env steps between evaluations (greedy policy); 0 = never
     eval_episodes: int = Field(1, gt=0)
-    checkpoint_every: int = Field(
-        10_000, gt=0
-    )  # env steps between checkpoints; a final one is always written
+    checkpoint_every: int = Field(10_000, gt=0)  # env steps between checkpoints; a final one is always written
     log_every: int = Field(1_000, gt=0)  # env steps between averaged TensorBoard scalars of the update losses
     seed: int = Field(0, ge=0)
     replay_capacity: int = Field(1_000_000, gt=0)

@@ -101,9 +101,7 @@ def train(
     return summary
 
 
-def _prepare_run_dir(
-    run: RunDir, agent_config: Any, cfg: TrainConfig, yaml_text: str | None, force: bool
-) -> bool:
+def _prepare_run_dir(run: RunDir, agent_config: Any, cfg: TrainConfig, yaml_text: str | None, force: bool) -> bool:
     """Refuse a finished run, clear a fresh one, store the resolved recipe; True when resuming."""
     if run.is_finished() and not force:
         raise UserError(f"{run.path} is a finished run; pass --force to overwrite it")
@@ -115,8 +113,10 @@ def _prepare_run_dir(
     run.episodes.mkdir(exist_ok=True)
     resolved = yaml_text if yaml_text is not None else _yaml(agent_config, cfg)
     if resuming and _changed_beyond_train(run.recipe, resolved):
-        raise UserError(f"{run.path}: the recipe changed (beyond its train section) since the run started; "
-                        "pass --force to start over")  # fmt: skip
+        raise UserError(
+            f"{run.path}: the recipe changed (beyond its train section) since the run started; "
+            "pass --force to start over"
+        )
     run.recipe.write_text(resolved)
     return resuming
 
@@ -132,8 +132,16 @@ def _seed(cfg: TrainConfig) -> None:
 class _Run:
     """One run's state: env, agent, replay, counters, schedules and logs; the loop's steps are its methods."""
 
-    def __init__(self, env_factory: Callable[[], Any], env: Any, agent: Any, cfg: TrainConfig, run: RunDir,
-                 resuming: bool, progress: bool) -> None:  # fmt: skip
+    def __init__(
+        self,
+        env_factory: Callable[[], Any],
+        env: Any,
+        agent: Any,
+        cfg: TrainConfig,
+        run: RunDir,
+        resuming: bool,
+        progress: bool,
+    ) -> None:
         self.env_factory, self.env, self.agent, self.cfg, self.run = env_factory, env, agent, cfg, run
         self.obs_key = observation_key(env.observation_spec)
         self.prefill_agent = RandomAgent(env.action_spec)
@@ -141,11 +149,21 @@ class _Run:
         self.current: Episode | None = None  # the episode being collected
         self.batch_size, length = agent.sequence_shape or (1, 1)
         capacity = replay_capacity(cfg, saved_replay_capacity(run.checkpoints) if resuming else None)
-        self.replay = Replay(capacity, self.obs_key, int(env.action_spec.shape[-1]), length,
-                             memmap_dir=run.path / "replay_memmap" if cfg.memmap else None)  # fmt: skip
+        self.replay = Replay(
+            capacity,
+            self.obs_key,
+            int(env.action_spec.shape[-1]),
+            length,
+            memmap_dir=run.path / "replay_memmap" if cfg.memmap else None,
+        )
         # train_seconds: the training time summed over the run's segments (a resumed run's gap is not counted)
-        self.counters: dict[str, Any] = {"env_step": 0, "episode": 0, "updates": 0, "learn_start": None,
-                                         "train_seconds": 0.0}  # fmt: skip
+        self.counters: dict[str, Any] = {
+            "env_step": 0,
+            "episode": 0,
+            "updates": 0,
+            "learn_start": None,
+            "train_seconds": 0.0,
+        }
         if resuming:
             self.counters.update(load_checkpoint(run.checkpoints, agent, self.replay))
             read_rows(run.metrics, keep=lambda r: int(r["episode"]) < self.counters["episode"])
@@ -157,8 +175,9 @@ class _Run:
         self.eval_every, self.ckpt_every = Every(cfg.eval_every, step), Every(cfg.checkpoint_every, step)
         self.log_every = Every(cfg.log_every, step)
         self.logs = _Logs(run, step if resuming else None, float(getattr(env, "control_dt", 1.0)), cfg)
-        self.pbar = tqdm(total=cfg.steps, initial=step, unit="step", disable=not progress,
-                         dynamic_ncols=True, desc=run.path.name)  # fmt: skip
+        self.pbar = tqdm(
+            total=cfg.steps, initial=step, unit="step", disable=not progress, dynamic_ncols=True, desc=run.path.name
+        )
         self.start_time, self.start_step = time.time(), step
         self.start_seconds = float(self.counters["train_seconds"])  # 0 when resuming an older checkpoint
 
@@ -186,11 +205,7 @@ class _Run:
         c = self.counters
         c["env_step"] += 1
         self.pbar.update(1)
-        if (
-            not (prefill or self.learning)
-            and self.agent.sequence_shape
-            and len(self.replay) >= self.replay.slice_len
-        ):
+        if not (prefill or self.learning) and self.agent.sequence_shape and len(self.replay) >= self.replay.slice_len:
             c["learn_start"] = self.ratio.start = c["env_step"]
             for _ in range(self.cfg.pretrain_updates):
                 self._update()
@@ -216,15 +231,14 @@ class _Run:
         if self.eval_env is None:
             self.eval_env = self.env_factory()
             self.eval_env.set_seed(self.cfg.seed + 10_000)
-        eps = [run_episode(self.eval_env, self.agent, self.obs_key, explore=False)
-               for _ in range(self.cfg.eval_episodes)]  # fmt: skip
+        eps = [
+            run_episode(self.eval_env, self.agent, self.obs_key, explore=False) for _ in range(self.cfg.eval_episodes)
+        ]
         self.logs.evaluation(eps, self.counters["env_step"], self.counters["episode"])
 
     def _checkpoint(self) -> None:
         self.counters["train_seconds"] = self.start_seconds + time.time() - self.start_time
-        save_checkpoint(
-            self.run.checkpoints, self.agent, self.replay, self.counters, keep=self.cfg.keep_checkpoints
-        )
+        save_checkpoint(self.run.checkpoints, self.agent, self.replay, self.counters, keep=self.cfg.keep_checkpoints)
         self.logs.writer.flush()
 
     def finish(self, complete: bool) -> dict[str, Any]:
@@ -241,10 +255,13 @@ class _Run:
             self.run.done.write_text(json.dumps(summary, indent=2))
         if complete and self.agent.sequence_shape and not self.learning:
             c = self.counters
-            print(f"warning: {self.run.path}: no update was made: the budget of {self.cfg.steps} env steps ended "
-                  f"inside the prefill (train.prefill_episodes={self.cfg.prefill_episodes} random-policy "
-                  f"episodes; {c['episode']} episodes, {c['env_step']} env steps were played). Raise the "
-                  "budget (--steps) or lower train.prefill_episodes.", file=sys.stderr)  # fmt: skip
+            print(
+                f"warning: {self.run.path}: no update was made: the budget of {self.cfg.steps} env steps ended "
+                f"inside the prefill (train.prefill_episodes={self.cfg.prefill_episodes} random-policy "
+                f"episodes; {c['episode']} episodes, {c['env_step']} env steps were played). Raise the "
+                "budget (--steps) or lower train.prefill_episodes.",
+                file=sys.stderr,
+            )
         return summary
 
 
@@ -336,6 +353,4 @@ def _changed_beyond_train(path: Path, new_yaml: str) -> bool:
 def _yaml(agent_config: Any, train_config: TrainConfig) -> str:
     import yaml
 
-    return yaml.safe_dump(
-        {"agent": agent_config.model_dump(), "train": train_config.model_dump()}, sort_keys=False
-    )
+    return yaml.safe_dump({"agent": agent_config.model_dump(), "train": train_config.model_dump()}, sort_keys=False)

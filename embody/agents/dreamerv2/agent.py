@@ -43,8 +43,10 @@ class DreamerV2Agent(Agent):
     ):
         self.device = torch.device(device)
         self.obs_key = observation_key(observation_spec)
-        resolved = {"precision": resolve_precision(cfg.precision, self.device),
-                    "kl_free": resolve_kl_free(cfg.kl_free, self.obs_key)}  # fmt: skip
+        resolved = {
+            "precision": resolve_precision(cfg.precision, self.device),
+            "kl_free": resolve_kl_free(cfg.kl_free, self.obs_key),
+        }
         self.cfg = cfg = cfg.model_copy(update=resolved)  # what ran, for checkpoints and logs
         self.num_actions = num_actions(action_spec)
         obs_shape = tuple(observation_spec[self.obs_key].shape)
@@ -53,9 +55,7 @@ class DreamerV2Agent(Agent):
 
         def adam(params: Any, lr: float) -> torch.optim.Optimizer:
             # fused: one kernel for all parameters instead of a loop of small ones
-            return torch.optim.AdamW(
-                params, lr=lr, eps=cfg.adam_eps, weight_decay=cfg.weight_decay, fused=True
-            )
+            return torch.optim.AdamW(params, lr=lr, eps=cfg.adam_eps, weight_decay=cfg.weight_decay, fused=True)
 
         self.model_opt = adam(self.world_model.parameters(), cfg.model_lr)
         self.actor_opt = adam(self.behavior.actor.parameters(), cfg.actor_lr)
@@ -105,9 +105,7 @@ class DreamerV2Agent(Agent):
             opt.zero_grad(set_to_none=True)
         # only these modules' gradients: dynamics backpropagation passes through the world model's weights
         loss.backward(inputs=[p for module, _ in parts for p in module.parameters()])
-        norms = [
-            nn.utils.clip_grad_norm_(module.parameters(), self.cfg.grad_clip).detach() for module, _ in parts
-        ]
+        norms = [nn.utils.clip_grad_norm_(module.parameters(), self.cfg.grad_clip).detach() for module, _ in parts]
         for _, opt in parts:
             opt.step()
         return norms
@@ -139,9 +137,11 @@ class DreamerV2Agent(Agent):
         if self.cfg.repval_scale > 0:
             B, T = batch.batch_size
             rep = self.behavior.replay_value_loss(
-                post.feat().detach(), batch["reward"].reshape(B, T).float(), batch["is_first"].reshape(B, T),
+                post.feat().detach(),
+                batch["reward"].reshape(B, T).float(),
+                batch["is_first"].reshape(B, T),
                 batch["is_terminal"].reshape(B, T),
-            )  # fmt: skip
+            )
             metrics["replay_value_loss"] = rep
             critic_loss = critic_loss + self.cfg.repval_scale * rep
         # The two losses share no parameters (imagined features and returns are detached from the critic, the

@@ -110,9 +110,7 @@ class Behavior(nn.Module):
                 reward, disc, slow = wm.reward(feats[1:]), wm.discount(feats[1:]), self.slow_critic(feats)
         return reward.squeeze(-1).float(), torch.sigmoid(disc.squeeze(-1).float()), slow.squeeze(-1).float()
 
-    def loss(
-        self, wm: WorldModel, start: State, is_terminal: Tensor
-    ) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
+    def loss(self, wm: WorldModel, start: State, is_terminal: Tensor) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
         """Actor and critic losses from N detached start states → (actor loss, critic loss, metrics)."""
         object.__setattr__(self, "wm", wm)
         u_action, u_state = self.noise(start.h.shape[0], wm.rssm.stoch, start.h.device)
@@ -168,8 +166,13 @@ class Behavior(nn.Module):
         with autocast(cfg.precision, feats.device):
             value = self.critic(feats[:-1].detach()).squeeze(-1).float()
         critic_loss = (weight * 0.5 * (value - target).pow(2)).mean()
-        metrics = {"actor_loss": actor_loss, "critic_loss": critic_loss, "actor_entropy": ent.mean(),
-                   "imag_return": target.mean(), "imag_reward": reward.mean()}  # fmt: skip
+        metrics = {
+            "actor_loss": actor_loss,
+            "critic_loss": critic_loss,
+            "actor_entropy": ent.mean(),
+            "imag_return": target.mean(),
+            "imag_reward": reward.mean(),
+        }
         return actor_loss, critic_loss, metrics
 
     def replay_value_loss(self, feat: Tensor, reward: Tensor, is_first: Tensor, terminal: Tensor) -> Tensor:

@@ -62,10 +62,12 @@ class ConvDecoder(nn.Module):
         self.first = nn.Linear(32 * depth, 4 * depth * 5 * 5)
         self.net = nn.Sequential(
             nn.ELU(),
-            nn.ConvTranspose2d(4 * depth, 2 * depth, 5, stride=2), nn.ELU(),
-            nn.ConvTranspose2d(2 * depth, depth, 6, stride=2), nn.ELU(),
+            nn.ConvTranspose2d(4 * depth, 2 * depth, 5, stride=2),
+            nn.ELU(),
+            nn.ConvTranspose2d(2 * depth, depth, 6, stride=2),
+            nn.ELU(),
             nn.ConvTranspose2d(depth, channels, 6, stride=2),
-        ).to(memory_format=torch.channels_last)  # fmt: skip
+        ).to(memory_format=torch.channels_last)
 
     def forward(self, feat: Tensor) -> Tensor:
         """(N, feat) → (N, C, 64, 64)."""

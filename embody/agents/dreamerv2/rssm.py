@@ -81,9 +81,7 @@ class RSSM(nn.Module):
             h, z, logits = self.observe_step(h, z, action[t], e_part[t], keep[t], noise[t])
             hs.append(h), zs.append(z), post_logits.append(logits)
         h_all = torch.stack(hs, 1)
-        prior = self._logits(
-            self.prior_net(h_all)
-        )  # batched over all steps: it is not needed inside the loop
+        prior = self._logits(self.prior_net(h_all))  # batched over all steps: it is not needed inside the loop
         return State(h_all, torch.stack(zs, 1)), torch.stack(post_logits, 1), prior
 
     def observe_step(

@@ -88,9 +88,13 @@ class WorldModel(nn.Module):
         if noise is None:
             noise = torch.rand(T, B, self.rssm.stoch, 1, device=obs.device)
         total, h, z, metrics = self.sequence_loss(
-            obs, batch["action"].float(), batch["is_first"].reshape(B, T), batch["reward"].reshape(B, T),
-            batch["is_terminal"].reshape(B, T), noise,
-        )  # fmt: skip
+            obs,
+            batch["action"].float(),
+            batch["is_first"].reshape(B, T),
+            batch["reward"].reshape(B, T),
+            batch["is_terminal"].reshape(B, T),
+            noise,
+        )
         return total, State(h, z), metrics
 
     def sequence_loss(
@@ -125,11 +129,15 @@ class WorldModel(nn.Module):
         rew = 0.5 * (reward_hat.float().reshape(B, T) - reward.float()).pow(2).mean()
         disc = F.binary_cross_entropy_with_logits(disc_logit.float().reshape(B, T), 1.0 - terminal.float())
         kl, kl_raw = kl_balance_loss(post_logits, prior_logits, cfg.kl_balance, cfg.kl_free)
-        total = (
-            cfg.image_scale * image + cfg.reward_scale * rew + cfg.discount_scale * disc + cfg.kl_scale * kl
-        )
-        metrics = {"model_loss": total, "rec_loss": image, "reward_loss": rew, "discount_loss": disc,
-                   "kl_loss": kl, "kl": kl_raw}  # fmt: skip
+        total = cfg.image_scale * image + cfg.reward_scale * rew + cfg.discount_scale * disc + cfg.kl_scale * kl
+        metrics = {
+            "model_loss": total,
+            "rec_loss": image,
+            "reward_loss": rew,
+            "discount_loss": disc,
+            "kl_loss": kl,
+            "kl": kl_raw,
+        }
         return total, metrics
 
 

@@ -91,9 +91,7 @@ def test_motor_torque_accelerates_the_rotor_only() -> None:
     mujoco.mj_forward(model, data)
     assert data.qfrc_actuator[d] == pytest.approx(TAU) and data.qfrc_actuator[j] == pytest.approx(TAU)
     assert data.qacc[j] == pytest.approx(0.0, abs=1e-9)
-    assert data.qacc[j] + data.qacc[d] == pytest.approx(
-        TAU / (1e-2 + 1e-7), rel=1e-6
-    )  # armature + the body's
+    assert data.qacc[j] + data.qacc[d] == pytest.approx(TAU / (1e-2 + 1e-7), rel=1e-6)  # armature + the body's
 
 
 def test_step_torque_reaches_a_held_output_through_the_spring() -> None:
@@ -119,9 +117,7 @@ def test_undamped_step_overshoots_to_twice_the_static_deflection_at_half_a_perio
     for i in range(n):
         mujoco.mj_step(model, data)
         delta[i] = data.qpos[model.joint("sea_spring_r").qposadr[0]]
-    assert delta.max() == pytest.approx(
-        2 * TAU / k, rel=1e-2
-    )  # the hold is a soft constraint: it gives a little
+    assert delta.max() == pytest.approx(2 * TAU / k, rel=1e-2)  # the hold is a soft constraint: it gives a little
     assert (delta.argmax() + 1) * 1e-5 == pytest.approx(math.pi / omega, rel=1e-2)
 
 
@@ -166,7 +162,10 @@ def test_recipe_extends_the_passive_model_and_moves_the_hip_motor_behind_a_sprin
     recipe, model = sim.recipe, sim.model
     assert recipe.name == "passive_sea_hip"
     assert {n: a.type for n, a in recipe.actuators.items()} == {
-        "vas": "pneumatic_spring", "gas": "pneumatic_spring", "hip": "series_elastic"}  # fmt: skip
+        "vas": "pneumatic_spring",
+        "gas": "pneumatic_spring",
+        "hip": "series_elastic",
+    }
     assert set(recipe.passive) == {"ankle_spring", "foot_spring"}
     for side in embody.SIDES:
         assert model.dof_armature[model.joint(f"hip_{side}").dofadr[0]] == 0.0  # no QDD armature on the hip

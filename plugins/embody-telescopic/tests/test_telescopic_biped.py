@@ -44,9 +44,7 @@ def test_declared_parts_name_real_elements_of_the_right_kind() -> None:
     assert model.body(parts.root).id == model.body(model.joint(parts.root_x).bodyid[0]).id
     assert parts.mounts.names() == ["foot", "hip", "leg"]
     # Nothing of the paper's biped exists here, so a core that looked those names up would fail on this body.
-    names = {model.body(i).name for i in range(model.nbody)} | {
-        model.joint(i).name for i in range(model.njnt)
-    }
+    names = {model.body(i).name for i in range(model.nbody)} | {model.joint(i).name for i in range(model.njnt)}
     assert not names & {"pelvis", "pelvis_x", "pelvis_z", "ankle_r", "knee_r", "toe_r", "sole_r"}
 
 

@@ -29,25 +29,20 @@ from pydantic import Field
 import embody
 
 HINGE = mujoco.mjtJoint.mjJNT_HINGE
-ROTOR_MASS = (
-    1e-3  # [kg] on the axis: a moving body needs mass; the rotor's inertia is the motor tendon's armature
-)
+ROTOR_MASS = 1e-3  # [kg] on the axis: a moving body needs mass; the rotor's inertia is the motor tendon's armature
 ROTOR_INERTIA = 1e-7  # [kg·m²] the body's own, negligible next to any armature
 
 
 class SeriesElasticConfig(embody.ActuatorConfig):
-    """Levels are motor torques [N·m] (right leg); the defaults put the paper's hip motor behind a 200 N·m/rad spring."""
+    """Levels are motor torques [N·m] (right leg); the defaults put the paper's hip motor behind a 200 N·m/rad
+    spring."""
 
     type: Literal["series_elastic"] = "series_elastic"
     mount: str = Field("hip", description="hinge joint mount the spring drives")
-    armature: float = Field(
-        1.22e-2, ge=0, description="reflected rotor inertia at the spring's input [kg·m²]"
-    )
+    armature: float = Field(1.22e-2, ge=0, description="reflected rotor inertia at the spring's input [kg·m²]")
     stiffness: float = Field(200.0, gt=0, description="series spring [N·m/rad]")
     damping: float = Field(1.0, ge=0, description="series spring damping [N·m·s/rad]")
-    motor_damping: float = Field(
-        0.0, ge=0, description="viscous friction of the rotor against the frame [N·m·s/rad]"
-    )
+    motor_damping: float = Field(0.0, ge=0, description="viscous friction of the rotor against the frame [N·m·s/rad]")
     levels: list[float] = Field([24.0, 18.0, -18.0, -24.0], min_length=1)
 
 

@@ -43,9 +43,7 @@ class TelescopicBipedConfig(embody.ComponentConfig):
     leg_range: tuple[float, float] = Field(
         (-0.15, 0.05), description="leg slide travel [m] about the standing length (− shortens)"
     )
-    limit_solref: tuple[float, float] = Field(
-        (0.005, 1.0), description="end-stop (time constant, damping ratio)"
-    )
+    limit_solref: tuple[float, float] = Field((0.005, 1.0), description="end-stop (time constant, damping ratio)")
 
 
 def _inertial(body: mujoco.MjsBody, link: Link, com: list[float]) -> None:
@@ -108,27 +106,48 @@ class TelescopicBiped(embody.Body):
         thigh = torso.add_body(name=f"thigh_{side}", pos=[0, y, 0])
         _inertial(thigh, c.thigh, [0, 0, -c.thigh.length / 2])
         lo, hi = np.deg2rad(c.hip_range_deg)
-        thigh.add_joint(name=f"hip_{side}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=FLEX, range=[lo, hi],
-                        limited=mujoco.mjtLimited.mjLIMITED_TRUE, solref_limit=list(c.limit_solref))  # fmt: skip
-        self._geom(
-            thigh, mujoco.mjtGeom.mjGEOM_CAPSULE, [0.025], color, fromto=[0, 0, 0, 0, 0, -c.thigh.length]
+        thigh.add_joint(
+            name=f"hip_{side}",
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=FLEX,
+            range=[lo, hi],
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            solref_limit=list(c.limit_solref),
         )
+        self._geom(thigh, mujoco.mjtGeom.mjGEOM_CAPSULE, [0.025], color, fromto=[0, 0, 0, 0, 0, -c.thigh.length])
 
         shank = thigh.add_body(name=f"shank_{side}", pos=[0, 0, -c.thigh.length])
         _inertial(shank, c.shank, [0, 0, -c.shank.length / 2])
-        shank.add_joint(name=f"leg_{side}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, -1], range=list(c.leg_range),
-                        limited=mujoco.mjtLimited.mjLIMITED_TRUE, solref_limit=list(c.limit_solref))  # fmt: skip
+        shank.add_joint(
+            name=f"leg_{side}",
+            type=mujoco.mjtJoint.mjJNT_SLIDE,
+            axis=[0, 0, -1],
+            range=list(c.leg_range),
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            solref_limit=list(c.limit_solref),
+        )
         # The rod starts inside the tube, so that it still shows at full extension.
         rod = [0, 0, -c.leg_range[1] + 0.1, 0, 0, -c.shank.length]
         self._geom(shank, mujoco.mjtGeom.mjGEOM_CAPSULE, [0.012], [0.6, 0.6, 0.6, 1], fromto=rod)
-        self._geom(shank, mujoco.mjtGeom.mjGEOM_SPHERE, [c.foot_radius], color, name=f"foot_{side}",
-                   pos=[0, 0, -c.shank.length])  # fmt: skip
+        self._geom(
+            shank,
+            mujoco.mjtGeom.mjGEOM_SPHERE,
+            [c.foot_radius],
+            color,
+            name=f"foot_{side}",
+            pos=[0, 0, -c.shank.length],
+        )
         shank.add_site(name=f"foot_{side}", pos=[0, 0, -c.shank.length], size=[0.006, 0, 0])
         return {"hip": f"hip_{side}", "leg": f"leg_{side}", "foot": f"foot_{side}"}
 
     @staticmethod
-    def _geom(
-        body: mujoco.MjsBody, kind: mujoco.mjtGeom, size: list[float], rgba: list[float], **where
-    ) -> None:
-        body.add_geom(type=kind, size=[*size, 0, 0][:3], rgba=rgba, contype=BODY_CONTYPE,
-                      conaffinity=BODY_CONAFFINITY, friction=[1.0, 0.005, 0.0001], **where)  # fmt: skip
+    def _geom(body: mujoco.MjsBody, kind: mujoco.mjtGeom, size: list[float], rgba: list[float], **where) -> None:
+        body.add_geom(
+            type=kind,
+            size=[*size, 0, 0][:3],
+            rgba=rgba,
+            contype=BODY_CONTYPE,
+            conaffinity=BODY_CONAFFINITY,
+            friction=[1.0, 0.005, 0.0001],
+            **where,
+        )
