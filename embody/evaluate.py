@@ -81,8 +81,8 @@ def evaluate(
             np.savez_compressed(folder / f"ep{n:03d}.npz", **arrays)
             metrics = episode_gait(arrays, env.control_dt)
             gait_row = metrics.row() if metrics else {}
-            rows.append({"slope": angle, "episode": n, **episode_summary(arrays), **gait_row,
-                         **stability_row(arrays, env.control_dt)})  # fmt: skip
+            stability = stability_row(arrays, env.control_dt)
+            rows.append({"slope": angle, "episode": n, **episode_summary(arrays), **gait_row, **stability})
             if video and n == 0:
                 write_video(np.stack(frames), run.slope_video(angle), fps=round(1 / env.control_dt), scale=1)
             if angle == 0 and n == 0:

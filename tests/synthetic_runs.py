@@ -163,8 +163,9 @@ def make_run(
         folder = run / "eval" / slope_name(slope)
         folder.mkdir(parents=True)
         for ep in range(2):
-            data = gait_episode(period, speed, energy_w, seed=seed * 1000 + ep, one_foot=one_foot,
-                                stride_decay=stride_decay)  # fmt: skip
+            data = gait_episode(
+                period, speed, energy_w, seed=seed * 1000 + ep, one_foot=one_foot, stride_decay=stride_decay
+            )
             np.savez(folder / f"ep{ep:03d}.npz", **data)
             summary.append([slope, ep, *episode_summary(data).values()])
     with (run / "eval" / "summary.csv").open("w", newline="") as fh:

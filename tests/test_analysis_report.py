@@ -95,8 +95,11 @@ def test_the_gait_labels_name_the_walk_and_the_hop(report):
     """Each run's level-ground eval episodes labelled from their gait record, with the rule written out."""
     markdown = (report / "report.md").read_text()
     assert "## Gait labels" in markdown and "hop: one foot makes under 30 % of the strikes" in markdown
-    rows = {line.split("|")[1].strip(): line.split("|")[3].strip() for line in _section(markdown, "Gait labels")
-            if line.startswith(("| passive_walk | seed0 |", "| torque_walk | seed1 |"))}  # fmt: skip
+    rows = {
+        line.split("|")[1].strip(): line.split("|")[3].strip()
+        for line in _section(markdown, "Gait labels")
+        if line.startswith(("| passive_walk | seed0 |", "| torque_walk | seed1 |"))
+    }
     assert rows == {"passive_walk": "walk", "torque_walk": "hop"}
 
 
@@ -108,8 +111,11 @@ def test_the_stability_table_finds_the_perturbed_cycle_and_the_cost_of_transport
     markdown = (report / "report.md").read_text()
     lines = _section(markdown, "Limit-cycle stability")
     assert "| group | run | sections | dimension | max \\|multiplier\\| | stable | cost of transport |" in lines
-    rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[3:-1]] for line in lines
-            if line.startswith(("| passive_walk | seed0 |", "| torque_walk | seed1 |"))}  # fmt: skip
+    rows = {
+        line.split("|")[1].strip(): [c.strip() for c in line.split("|")[3:-1]]
+        for line in lines
+        if line.startswith(("| passive_walk | seed0 |", "| torque_walk | seed1 |"))
+    }
     sections, dimension, largest, stable, cot = rows["torque_walk"]
     assert (sections, dimension, stable, cot) == ("106", "1", "yes", "4.09 ± 0.00")
     assert float(largest) == pytest.approx(0.5, abs=0.15)

@@ -148,11 +148,22 @@ def test_an_open_loop_passive_gait_has_finite_multipliers_and_a_sane_fixed_point
 
 def test_the_benchmark_prints_each_episode_and_the_pooled_multipliers(tmp_path: Path) -> None:
     """A synthetic run whose eval cycles are perturbed with multiplier 0.5 (see synthetic_runs.gait_episode)."""
-    run = make_run(tmp_path, "torque", 1.5, 1, period=0.45, energy_w=1200.0, n_episodes=3, media=False,
-                   one_foot=True, stride_decay=0.5)  # fmt: skip
+    run = make_run(
+        tmp_path,
+        "torque",
+        1.5,
+        1,
+        period=0.45,
+        energy_w=1200.0,
+        n_episodes=3,
+        media=False,
+        one_foot=True,
+        stride_decay=0.5,
+    )
     script = Path(__file__).resolve().parents[1] / "benchmarks" / "limit_cycle_stability.py"
-    out = subprocess.run([sys.executable, str(script), str(run)], capture_output=True, text=True, timeout=120,
-                         check=True).stdout  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, str(script), str(run)], capture_output=True, text=True, timeout=120, check=True
+    ).stdout
     lines = out.splitlines()
     assert lines[0].endswith("(torque_walk): 2 level-ground eval episodes")
     assert [line.split()[0] for line in lines[2:5]] == ["ep000", "ep001", "all"]

@@ -106,7 +106,9 @@ def _learning_curves(rep: _Report, groups: dict[str, list[Run]]) -> None:
             rep.missing.append(f"{name}: metrics.csv has no episodes, no learning curve")
     rep.section("Learning curves", "Episode return against env steps, mean ± sd over seeds (paper Fig. 3).")
     if panels:
-        rep.save(curves.plot_learning_curves(panels), "learning_curves.png", "Learning curves: passive red, torque blue")
+        rep.save(
+            curves.plot_learning_curves(panels), "learning_curves.png", "Learning curves: passive red, torque blue"
+        )
 
 
 def _world_model(rep: _Report, groups: dict[str, list[Run]]) -> None:
@@ -135,7 +137,11 @@ def _world_model(rep: _Report, groups: dict[str, list[Run]]) -> None:
         run, data = found
         context = int(data.get("context", 5))
         fig = media.openloop_strip(data["real"], data["imagined"], context, title=f"{name} ({run.path.name})")
-        rep.save(fig, f"openloop_{_slug(name)}.png", f"{name}: real (top) and imagined (bottom) from {context} context frames")
+        rep.save(
+            fig,
+            f"openloop_{_slug(name)}.png",
+            f"{name}: real (top) and imagined (bottom) from {context} context frames",
+        )
         media.write_openloop_video(data["real"], data["imagined"], rep.out / f"openloop_{_slug(name)}.mp4")
         rep.md.append(f"[open-loop video](openloop_{_slug(name)}.mp4)")
 
@@ -155,8 +161,10 @@ def _limit_cycles(rep: _Report, groups: dict[str, list[Run]]) -> None:
             rep.missing.append(f"{name}: no saved episodes with joint_angles, no limit-cycle analysis")
             continue
         if any(len(r.episode_files()) < 2 * FINAL_EPISODES for r in runs):
-            rep.missing.append(f"{name}: fewer than {2 * FINAL_EPISODES} saved episodes in a run, so its first and "
-                               "final episodes overlap in the recurrence table")
+            rep.missing.append(
+                f"{name}: fewer than {2 * FINAL_EPISODES} saved episodes in a run, so its first and "
+                "final episodes overlap in the recurrence table"
+            )
         rows.append([name, runs[0].label, len(runs), _pm(first, ".3f"), _pm(final, ".3f")])
         run = runs[0]
         files = run.episode_files()
@@ -171,12 +179,14 @@ def _limit_cycles(rep: _Report, groups: dict[str, list[Run]]) -> None:
         "Limit cycles",
         "UMAP projection of the body's joint angles of episodes saved across training, coloured by training progress "
         "(paper Fig. 4; one seed per group). Recurrence rate: fraction of state pairs at least 20 steps (1 s) "
-        "apart that lie within ε = 0.4·√n (n joints) after z-scoring each joint, per episode, mean ± sd over the first and "
-        "the last "
-        f"{FINAL_EPISODES} saved episodes of every seed. Higher = more periodic; a robot standing still scores 1.",
+        "apart that lie within ε = 0.4·√n (n joints) after z-scoring each joint, per episode, mean ± sd over the "
+        f"first and the last {FINAL_EPISODES} saved episodes of every seed. Higher = more periodic; a robot "
+        "standing still scores 1.",
     )
     if rows:
-        rep.md.append(_table(["group", "model", "runs", "recurrence, first episodes", "recurrence, final episodes"], rows))
+        rep.md.append(
+            _table(["group", "model", "runs", "recurrence, first episodes", "recurrence, final episodes"], rows)
+        )
     if panels:
         rep.save(limit_cycles.plot_limit_cycles(panels), "limit_cycles.png", "Trajectories across training (UMAP)")
 
@@ -199,12 +209,24 @@ def _gait(rep: _Report, groups: dict[str, list[Run]], user: HumanRefs) -> None:
         paper = gait.PAPER_PERIOD_S.get(runs[0].speed) if runs[0].body == "passive" else None
         # Cycles and distance show whether the "gait" is walking at all: a fallen robot's contacts flicker too.
         walked = [slopes.distance(ep["root"]) for _, ep in typical if "root" in ep]
-        rows.append([name, runs[0].label, f"{runs[0].speed:g}", len(periods), _pm([p.mean_s for p in periods], ".3f"),
-                     _pm([p.n_cycles for p in periods], ".1f"), _pm(walked, ".1f"), f"{paper:g}" if paper else "—"])
+        rows.append(
+            [
+                name,
+                runs[0].label,
+                f"{runs[0].speed:g}",
+                len(periods),
+                _pm([p.mean_s for p in periods], ".3f"),
+                _pm([p.n_cycles for p in periods], ".1f"),
+                _pm(walked, ".1f"),
+                f"{paper:g}" if paper else "—",
+            ]
+        )
         ref = _human_reference(runs[0].speed, user)
         run, ep = typical[0]
         for joint in run.angle_names:  # the body's declared angles, not the human's: a body may lack an ankle
-            source = ref.sources.get(joint, "**none: not compared** (no measured curve available; give one with --human-reference)")
+            source = ref.sources.get(
+                joint, "**none: not compared** (no measured curve available; give one with --human-reference)"
+            )
             ref_rows.append([name, human.gait_of_speed(runs[0].speed), joint, source])
         dt = run.episode_dt(ep)
         profiles = gait.right_leg_profiles(ep["angles"], run.angle_names, gait.foot_strikes(ep["contacts"][:, 0]))
@@ -236,14 +258,35 @@ def _gait_labels(rep: _Report, groups: dict[str, list[Run]]) -> None:
                 rep.missing.append(f"{name}: {run.path.name} has no level-ground eval episode with a gait record")
                 continue
             labels = [m.label for m in metrics]
-            rows.append([name, run.path.name, max(set(labels), key=labels.count), f"{len(metrics)}",
-                         _pm([m.strikes_r for m in metrics], ".0f"), _pm([m.strikes_l for m in metrics], ".0f"),
-                         _pm([m.alternation for m in metrics]), _pm([m.flight for m in metrics]),
-                         _pm([m.stride_m for m in metrics]), _pm([m.peak_grf_median for m in metrics]),
-                         _pm([m.upright for m in metrics])])  # fmt: skip
+            rows.append(
+                [
+                    name,
+                    run.path.name,
+                    max(set(labels), key=labels.count),
+                    f"{len(metrics)}",
+                    _pm([m.strikes_r for m in metrics], ".0f"),
+                    _pm([m.strikes_l for m in metrics], ".0f"),
+                    _pm([m.alternation for m in metrics]),
+                    _pm([m.flight for m in metrics]),
+                    _pm([m.stride_m for m in metrics]),
+                    _pm([m.peak_grf_median for m in metrics]),
+                    _pm([m.upright for m in metrics]),
+                ]
+            )
     if rows:
-        headers = ["group", "run", "gait", "episodes", "strikes R", "strikes L", "alternation", "flight",
-                   "stride (m)", "peak vGRF per stride (BW, median)", "upright"]  # fmt: skip
+        headers = [
+            "group",
+            "run",
+            "gait",
+            "episodes",
+            "strikes R",
+            "strikes L",
+            "alternation",
+            "flight",
+            "stride (m)",
+            "peak vGRF per stride (BW, median)",
+            "upright",
+        ]
         rep.md.append(_table(headers, rows))
 
 
@@ -256,7 +299,9 @@ def _run_energy(run: Run) -> tuple[energy.EpisodeEnergy, str] | None:
     if len(run.metrics.get("energy_kj", [])):
         tail = slice(-FINAL_EPISODES, None)
         pos = run.metrics.get("positive_work_kj", np.full(len(run.metrics["energy_kj"]), np.nan))
-        return energy.EpisodeEnergy(float(np.mean(run.metrics["energy_kj"][tail])), float(np.mean(pos[tail]))), "metrics"
+        return energy.EpisodeEnergy(
+            float(np.mean(run.metrics["energy_kj"][tail])), float(np.mean(pos[tail]))
+        ), "metrics"
     return None
 
 
@@ -274,8 +319,12 @@ def _energy(rep: _Report, groups: dict[str, list[Run]]) -> None:
         "Actuator work per 25 s episode, mean ± sd over runs (one value per run). The paper's numbers are compared "
         "with Σ|P|·dt over every actuator; positive work Σmax(P, 0)·dt is given beside it. Per run: the mean over "
         "its level-ground eval episodes when eval/ exists"
-        + (f", else the mean of its last {FINAL_EPISODES} training episodes in metrics.csv" if "metrics" in sources
-           else "") + ".",
+        + (
+            f", else the mean of its last {FINAL_EPISODES} training episodes in metrics.csv"
+            if "metrics" in sources
+            else ""
+        )
+        + ".",
     )
     if rows:
         rep.md.append(energy.energy_table_markdown(rows))
@@ -308,18 +357,28 @@ def _stability(rep: _Report, groups: dict[str, list[Run]]) -> None:
         for run in runs:
             eps = [e for e in map(load_npz, run.eval_slopes().get(0, [])) if stability.SECTION_KEYS <= e.keys()]
             if not eps:
-                rep.missing.append(f"{name}: {run.path.name} has no level-ground eval episode with joint angles, "
-                                   "root and foot load, no limit-cycle stability")  # fmt: skip
+                rep.missing.append(
+                    f"{name}: {run.path.name} has no level-ground eval episode with joint angles, "
+                    "root and foot load, no limit-cycle stability"
+                )
                 continue
             if not all("mass" in e for e in eps):
-                rep.missing.append(f"{name}: {run.path.name}'s eval episodes carry no body mass, no cost of transport "
-                                   "(evaluate again)")  # fmt: skip
+                rep.missing.append(
+                    f"{name}: {run.path.name}'s eval episodes carry no body mass, no cost of transport (evaluate again)"
+                )
             found = stability.return_map([stability.episode_sections(e, run.episode_dt(e)) for e in eps])
             fitted = found.dimension > 0
-            rows.append([name, run.path.name, found.sections, found.dimension,
-                         f"{found.max_multiplier:.2f}" if fitted else "—",
-                         ("yes" if found.stable else "no") if fitted else "— (too few sections that vary)",
-                         _pm([stability.episode_cot(e) for e in eps])])  # fmt: skip
+            rows.append(
+                [
+                    name,
+                    run.path.name,
+                    found.sections,
+                    found.dimension,
+                    f"{found.max_multiplier:.2f}" if fitted else "—",
+                    ("yes" if found.stable else "no") if fitted else "— (too few sections that vary)",
+                    _pm([stability.episode_cot(e) for e in eps]),
+                ]
+            )
     if rows:
         headers = ["group", "run", "sections", "dimension", "max \\|multiplier\\|", "stable", "cost of transport"]
         rep.md.append(_table(headers, rows))
@@ -347,9 +406,12 @@ def _slopes(rep: _Report, groups: dict[str, list[Run]]) -> None:
                     if not eps:
                         continue
                     dt = run.episode_dt(eps[0])
-                    traces.setdefault(angle, []).append(slopes.x_band([slopes.progress_x(e["root"]) for e in eps], dt).mean)
+                    traces.setdefault(angle, []).append(
+                        slopes.x_band([slopes.progress_x(e["root"]) for e in eps], dt).mean
+                    )
                     distances.setdefault((name, run.label, angle), []).append(
-                        float(np.mean([slopes.distance(e["root"]) for e in eps])))
+                        float(np.mean([slopes.distance(e["root"]) for e in eps]))
+                    )
             if not traces:
                 rep.missing.append(f"{name}: no eval/slope*/ episodes, no slope analysis")
                 continue
@@ -427,8 +489,13 @@ def write_report(run_dirs: Sequence[str | Path], out_dir: str | Path, human_refe
     out.mkdir(parents=True, exist_ok=True)
     rep = _Report(out, style.group_colours([(n, rs[0].body) for n, rs in groups.items()]))
     rep.md.append("# embody report\n")
-    rep.md.append(_table(["group", "model", "v_d (m/s)", "runs"],
-                         [[n, rs[0].label, f"{rs[0].speed:g}", ", ".join(r.path.name for r in rs)] for n, rs in groups.items()]) + "\n")
+    rep.md.append(
+        _table(
+            ["group", "model", "v_d (m/s)", "runs"],
+            [[n, rs[0].label, f"{rs[0].speed:g}", ", ".join(r.path.name for r in rs)] for n, rs in groups.items()],
+        )
+        + "\n"
+    )
     # The order of the paper's Results (Figs. 3–8), then what the world model learned.
     _learning_curves(rep, groups)
     _limit_cycles(rep, groups)
