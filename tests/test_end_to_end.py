@@ -202,3 +202,12 @@ def test_sigkill_then_resume_with_embody_run(tmp_path: Path) -> None:
     rows = _rows(run / "metrics.csv")
     assert [int(r["episode"]) for r in rows] == list(range(5))  # none duplicated, none missing
     assert int(rows[at_ckpt["episode"] - 1]["env_step"]) == at_ckpt["env_step"]
+
+
+def test_world_model_view_reads_the_runs_checkpoint_and_replay(runs: dict[str, Path], capsys) -> None:
+    assert main(["analyze", str(runs["passive_walk"]), "--world-model"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    # 4 episodes of 50 steps, each with its reset row: 204 rows, cut into 20-row slices; truncation is not terminal
+    assert out[0] == f"{runs['passive_walk']}: 200 replay rows, 0 terminal"
+    assert out[2].startswith("ĉ on every row: mean ")
+    assert out[4] == "no prediction scored: no slice of 25 or more steps without a reset inside"  # 20-row slices

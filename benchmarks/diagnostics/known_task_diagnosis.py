@@ -1,13 +1,15 @@
 """Open question, when the CartPole check fails: how do the learned policy's episodes end, and does the model see it?
 
-Reads one run directory of ``benchmarks/learning_known_task.py`` (its final checkpoint: weights and replay) and
-prints, for sampled and for greedy actions, each episode's length and why it ended (for CartPole-v1: the cart
-left the track, |x| > 2.4, or the pole fell, |θ| > 12°), then the discount head's predicted continuation ĉ on
-the replay's terminal rows against the rest (as in training: 50-row slices from the zero state) and how well it
-ranks them (ROC AUC; 1 is perfect); how precisely the world model reconstructs each observation dimension and
-predicts it 15 imagined steps ahead; and for CartPole-v1, ĉ and the critic's value by the cart's distance from
-the centre, the critic's value moving outward against inward, and the policy fitted as linear state feedback
-(its gains' signs against those of a controller that keeps the cart centred).
+The CartPole-specific half of `embody analyze --world-model` (which scores any recipe run's world model on its
+replay): a known-task run is not a recipe run, and this plays its episodes through Gymnasium. Reads one run
+directory of ``benchmarks/learning_known_task.py`` (its final checkpoint: weights and replay) and prints, for
+sampled and for greedy actions, each episode's length and why it ended (for CartPole-v1: the cart left the track,
+|x| > 2.4, or the pole fell, |θ| > 12°), then the discount head's predicted continuation ĉ on the replay's terminal
+rows against the rest (as in training: 50-row slices from the zero state) and how well it ranks them (ROC AUC; 1 is
+perfect); how precisely the world model reconstructs each observation dimension and predicts it 15 imagined steps
+ahead; and for CartPole-v1, ĉ and the critic's value by the cart's distance from the centre, the critic's value
+moving outward against inward, and the policy fitted as linear state feedback (its gains' signs against those of a
+controller that keeps the cart centred).
 
     python benchmarks/diagnostics/known_task_diagnosis.py runs/known/CartPole-v1/seed0 [--episodes 8]
 """
@@ -18,12 +20,12 @@ import argparse
 import math
 import sys
 from pathlib import Path
-from typing import Any
 
 import torch
 import yaml
 
 from embody.analysis.policy import feedback_gains
+from embody.analysis.world_model_fit import auc, prediction_errors
 
 
 def cart_off_track(obs: torch.Tensor) -> torch.Tensor:
@@ -41,42 +43,6 @@ def why(task: str, length: int, final: torch.Tensor, limit: int) -> str:
     if task == "CartPole-v1":
         return "cart off the track" if bool(cart_off_track(final)) else "pole fell"
     return "terminated"
-
-
-def auc(score: torch.Tensor, label: torch.Tensor) -> float:
-    """Probability that a random positive scores above a random negative (ties count half)."""
-    pos, neg = score[label], score[~label]
-    greater = (pos[:, None] > neg[None, :]).float().mean()
-    ties = (pos[:, None] == neg[None, :]).float().mean()
-    return float(greater + 0.5 * ties)
-
-
-def prediction_errors(
-    wm: Any, obs: torch.Tensor, action: torch.Tensor, context: int = 10, ahead: tuple[int, ...] = (1, 5, 15)
-) -> list[torch.Tensor]:
-    """RMSE per observation dimension, in the observation's units, of the world model's reconstruction after
-    ``context`` filtered steps, then of its predictions each of ``ahead`` steps further on from the real actions
-    alone (prior samples), over (N, T) slices without a reset inside. An unstable system (CartPole's pole) lets
-    even a perfect model's small filtering error grow along such an open-loop prediction."""
-    from embody.agents.dreamerv2.rssm import State
-
-    first = torch.zeros(obs.shape[:2], dtype=torch.bool)
-    first[:, 0] = True
-    target = wm.preprocess(obs)
-    scale = wm.obs_norm.scale if wm.obs_norm is not None else 1.0
-
-    def rmse(feat: torch.Tensor, t: int) -> torch.Tensor:
-        return ((wm.decoder(feat) - target[:, t]) * scale).pow(2).mean(0).sqrt()
-
-    post, _, _ = wm.rssm.observe(wm.encode(obs[:, :context]), action[:, :context], first[:, :context])
-    out = [rmse(post.feat()[:, -1], context - 1)]
-    state = State(post.h[:, -1], post.z[:, -1])
-    for k in range(1, max(ahead) + 1):
-        h, prior = wm.rssm.img_step(state, action[:, context + k - 1])
-        state = State(h, torch.distributions.OneHotCategorical(logits=prior).sample())
-        if k in ahead:
-            out.append(rmse(state.feat(), context + k - 1))
-    return out
 
 
 def main() -> int:

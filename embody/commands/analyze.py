@@ -2,7 +2,8 @@
 
 Runs are grouped by recipe name (seeds of one recipe form a group). A folder holding run directories, such as
 runs/passive_walk/, stands for all the runs in it. Writes PNG figures, report.md and report.html to -o.
-`--joint-speeds` prints a view instead: how fast the evaluated gait moves each joint against its servo's limit.
+Views print instead of writing a report: `--joint-speeds`, how fast the evaluated gait moves each joint against its
+servo's limit; `--world-model`, how well the world model of the newest checkpoint fits the run's replay.
 """
 
 from __future__ import annotations
@@ -25,6 +26,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--joint-speeds",
         action="store_true",
         help="print each run's joint speeds against its servos' limits instead of a report",
+    )
+    parser.add_argument(
+        "--world-model",
+        action="store_true",
+        help="print how well each run's world model fits its replay (its newest checkpoint) instead of a report",
     )
     parser.add_argument(
         "--human-reference",
@@ -58,8 +64,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.joint_speeds:
         return _joint_speeds(args.run_dirs)
+    if args.world_model:
+        return _world_model(args.run_dirs)
     if args.output is None:
-        raise UserError("analyze: -o REPORT_DIR is required (or --joint-speeds for the joint-speed view)")
+        raise UserError("analyze: -o REPORT_DIR is required (or a view: --joint-speeds, --world-model)")
     refs = _human_references(args.human_reference)
     try:
         path = write_report(args.run_dirs, args.output, human_reference=refs)
@@ -76,4 +84,31 @@ def _joint_speeds(run_dirs: list[Path]) -> int:
 
     for run in rundir.find(run_dirs):  # a RunError is a one-line UserError
         print(joint_speed_table(run.path) + "\n")
+    return 0
+
+
+def _world_model(run_dirs: list[Path]) -> int:
+    """Print how well each run's world model fits its own replay: the newest checkpoint's weights and replay."""
+    from embody import recipe as recipes
+    from embody import rundir
+    from embody.analysis.world_model_fit import fit_table, world_model_fit
+    from embody.envs.torchrl import make_env
+    from embody.training.checkpoint import load_checkpoint, saved_replay_capacity
+    from embody.training.loop import make_agent
+    from embody.training.replay import Replay
+
+    for run in rundir.find(run_dirs):
+        recipe = recipes.load(run.recipe)
+        env = make_env(recipe, device="cpu")  # only its specs: the agent's shapes
+        config = recipe.agent.model_copy(update={"compile": False})
+        agent = make_agent(config, env.observation_spec, env.action_spec, "cpu")
+        world_model = getattr(agent, "world_model", None)
+        capacity = saved_replay_capacity(run.checkpoints)
+        if world_model is None or capacity is None:
+            raise UserError(f"{run.path}: no world model, or no checkpoint with a replay buffer")
+        length = agent.sequence_shape[1]
+        replay = Replay(capacity, world_model.obs_key, agent.num_actions, length)
+        load_checkpoint(run.checkpoints, agent, replay)
+        rows = replay.buffer.storage[: len(replay)]  # storage order: a wrapped ring puts one seam in one slice
+        print(fit_table(str(run.path), world_model_fit(world_model, rows, agent.num_actions, length)) + "\n")
     return 0
