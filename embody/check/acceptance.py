@@ -68,8 +68,7 @@ def survey_rows(recipe: BaseModel, label: str, episodes: int, steps: int) -> lis
         Row(f"{label}: foot penetration p99", f"{np.percentile(pen, 99):.2f} mm", f"<= {DEPTH_P99 * 1000:g} mm",
             np.percentile(pen, 99) <= DEPTH_P99 * 1000),
         Row(f"{label}: non-foot contacts while upright", ", ".join(stray) or "none", "none", not stray),
-        Row(f"{label}: peak ground force", f"{s.peak_force / s.weight:.0f} body weights summed, "
-            f"{s.peak_contact / s.weight:.0f} one contact", "printed", None),
+        Row(f"{label}: peak vertical ground force", f"{s.peak_force / s.weight:.0f} body weights", "printed", None),
     ]  # fmt: skip
 
 

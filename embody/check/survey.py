@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from embody.sim.contacts import body_weight, ground_contacts, normal_forces
+from embody.sim.contacts import body_weight, ground_contacts
 from embody.sim.simulation import Simulation
 
 UPRIGHT_HEIGHT = 0.5  # [m] of pelvis above the ground under it: above it, only feet may touch
@@ -24,8 +24,7 @@ class Survey:
 
     weight: float  # body weight [N]
     foot_penetration: list[float] = field(default_factory=list)  # deepest foot contact per substep in contact [m]
-    peak_force: float = 0.0  # largest summed normal force of the ground on the body in one substep [N]
-    peak_contact: float = 0.0  # largest normal force of any one ground contact [N]
+    peak_force: float = 0.0  # largest summed vertical force of the ground on the body in one substep [N]
     upright_non_foot: list[str] = field(default_factory=list)  # other geoms touching while upright
     warnings: int = 0
     nan_step: int | None = None  # the first control step whose qpos was not finite, counted over all episodes
@@ -57,22 +56,26 @@ def survey(sim: Simulation, episodes: int = 10, steps: int = 500) -> Survey:
     is_foot[[m.geom(g).id for side in c.parts.feet.values() for g in side]] = True
     root = m.body(c.parts.root).id
     x = m.jnt_qposadr[m.joint(c.parts.root_x).id]
+    force_z = c.ground_force[c.parts.root][0] + 2  # the contact sensor's force on the ground; the body's is -z
     out = Survey(weight=body_weight(m))
+    last = -1
     for step, episode_end in random_substeps(sim, episodes, steps):
-        if not np.isfinite(d.qpos).all():
-            out.nan_step = step
-            return out
+        if step != last:  # once a control step: NaN spreads, so the first step with one is found all the same
+            last = step
+            if not np.isfinite(d.qpos).all():
+                out.nan_step = step
+                return out
         if episode_end:  # before the next reset clears them
             out.warnings += sum(int(w.number) for w in d.warning)
+        if d.ncon == 0:
+            continue
         contacts, other = ground_contacts(d, ground)
         if not len(contacts):
             continue
         foot = is_foot[other]
         if foot.any():
             out.foot_penetration.append(float(-d.contact.dist[contacts[foot]].min()))
-        forces = normal_forces(m, d, contacts)
-        out.peak_force = max(out.peak_force, float(forces.sum()))  # all of the ground's push at once
-        out.peak_contact = max(out.peak_contact, float(forces.max()))
-        if d.xpos[root, 2] - c.terrain.height(float(d.qpos[x])) > UPRIGHT_HEIGHT:
+        out.peak_force = max(out.peak_force, -float(d.sensordata[force_z]))
+        if not foot.all() and d.xpos[root, 2] - c.terrain.height(float(d.qpos[x])) > UPRIGHT_HEIGHT:
             out.upright_non_foot += [m.geom(g).name for g in other[~foot]]
     return out
