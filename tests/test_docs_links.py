@@ -72,6 +72,8 @@ def test_the_readme_is_read_in_five_minutes() -> None:
     linked = set(_links("\n".join(lines)))
     for page in ("getting-started", "recipes", "plugins", "architecture", "agent", "physics", "results"):
         assert f"docs/{page}.md" in linked, page
+    unlinked = [p.name for p in sorted((ROOT / "docs").glob("*.md")) if f"docs/{p.name}" not in linked]
+    assert unlinked == [], f"docs pages the README does not link: {unlinked}"
 
 
 def test_the_patterns_find_hashes_and_issues() -> None:
