@@ -394,8 +394,9 @@ def test_an_actuator_type_that_declares_sharing_may_share_a_mount(
 
 
 def test_a_whole_multiple_of_physics_dt_is_accepted(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    # 0.003 / 0.001 is 2.9999999999999996 in floating point: still three physics steps.
-    path = _write(tmp_path, PASSIVE, "control: {dt: 0.003, physics_dt: 0.001}\nname: fine-name_1.0")
+    # 0.0215 / 0.0005 is 42.99999999999999 in floating point: still 43 physics steps (of the preset's 0.5 ms, which
+    # the ground's 1.5 ms time constant needs: at least 2 physics steps).
+    path = _write(tmp_path, PASSIVE, "control: {dt: 0.0215, physics_dt: 0.0005}\nname: fine-name_1.0")
     assert main(["validate", str(path)]) == 0, capsys.readouterr().err
 
 

@@ -230,9 +230,9 @@ def _lambda_returns(r: list[float], c: list[float], v: list[float], gamma: float
 @pytest.mark.parametrize("mix", [0.0, 0.25])
 def test_behaviour_loss_targets_advantages_and_weights(mix: float) -> None:
     H, N = 4, 2
-    cfg = config(
-        horizon=H, fused_heads=False, actor_grad_mix=mix
-    )  # hand-made heads below; the fused stack is tested against these
+    # Hand-made heads below (the fused stack is tested against these); the advantages raw, as DreamerV2 has them
+    # (return normalisation has its own test), and DreamerV2's Atari entropy scale.
+    cfg = config(horizon=H, fused_heads=False, actor_grad_mix=mix, return_norm=False, actor_entropy=1e-3)
     beh = Behavior(cfg, 3)
     # State t of trajectory n: columns (reward on arrival, discount probability, slow value, critic value).
     r = [[0.0, 1.0, 0.5, -0.5, 2.0], [0.0, -1.0, 0.0, 1.0, 1.0]]
