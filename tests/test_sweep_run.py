@@ -284,6 +284,7 @@ def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
     )
     killed = []
     for _ in range(2):  # the first kill is retried (resuming), the second uses up --retries 1
+        # a periodic checkpoint, under the budget: the final one (300) would let the job finish before the kill
         _wait(
             lambda: (
                 (long.checkpoints / "latest").exists()
@@ -293,7 +294,7 @@ def test_sigkill_retries_then_a_rerun_resumes_and_leaves_the_finished_job(
             ),
             proc,
             "periodic checkpoint",
-        )  # the final one (300) would let the job finish before the kill
+        )
         killed.append((runlock.holder(long.lock).pid, _checkpoint_step(long)))
         if len(killed) == 1:
             first_episode = long.episode(0).stat().st_mtime_ns  # a fresh start would delete and rewrite it

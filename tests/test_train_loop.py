@@ -117,10 +117,8 @@ def test_a_budget_that_ends_inside_the_prefill_warns_and_names_it(tmp_path: Path
 
 
 def test_derived_train_every_and_updates_per_train() -> None:
-    assert (Ratio(80, 800).train_every, Ratio(80, 800).updates_per_train) == (
-        10,
-        1,
-    )  # DreamerV2 16 × 50 batches
+    # DreamerV2's 16 × 50 batches: 800 replayed steps per update
+    assert (Ratio(80, 800).train_every, Ratio(80, 800).updates_per_train) == (10, 1)
     assert (Ratio(160, 800).train_every, Ratio(1600, 800).updates_per_train) == (5, 2)
     r = Ratio(3.0, 10, start=61)
     # floor(0.3·(s − 61)) in total: 0, 0 (0.9), 1 (1.2), 3 (3.0), 71 (71.7); each call owes the rest
