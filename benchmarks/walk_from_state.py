@@ -23,7 +23,6 @@ import sys
 import time
 from pathlib import Path
 
-
 from embody.analysis.gait import LABEL_RULE
 from embody.analysis.results import SeedRow, comparison_bars, seed_row, seed_table
 from embody.recipe import load
@@ -41,10 +40,24 @@ def sweep_commands(args: argparse.Namespace, presets: dict[str, str], seeds: lis
     """One `embody sweep` per seed, both bodies in it: the budget, the seed, the jobs and the folder, nothing else."""
     extra = [a for s in args.set for a in ("--set", s)]
     return [
-        [sys.executable, "-m", "embody", "sweep", *presets.values(), "--seeds", str(seed), "--steps",
-         str(args.steps), "--jobs", str(args.jobs), "--out", str(args.out), *extra]
+        [
+            sys.executable,
+            "-m",
+            "embody",
+            "sweep",
+            *presets.values(),
+            "--seeds",
+            str(seed),
+            "--steps",
+            str(args.steps),
+            "--jobs",
+            str(args.jobs),
+            "--out",
+            str(args.out),
+            *extra,
+        ]
         for seed in seeds
-    ]  # fmt: skip
+    ]
 
 
 def _env() -> dict[str, str]:
@@ -60,8 +73,7 @@ def _evaluate(run: RunDir) -> None:
     """`embody eval` once per finished run (a rerun keeps an evaluation newer than the run's DONE)."""
     if run.eval_summary.exists() and run.eval_summary.stat().st_mtime > run.done.stat().st_mtime:
         return
-    cmd = [sys.executable, "-m", "embody", "eval", str(run.path), "--slopes", *SLOPES, "--episodes",
-           str(EVAL_EPISODES)]  # fmt: skip
+    cmd = [sys.executable, "-m", "embody", "eval", str(run.path), "--slopes", *SLOPES, "--episodes", str(EVAL_EPISODES)]
     subprocess.run(cmd, cwd=ROOT, check=True, env=_env(), stdout=subprocess.DEVNULL)
 
 
@@ -139,13 +151,26 @@ def main(argv: list[str] | None = None) -> int:
             run = _run_dir(args, preset, seed)
             _evaluate(run)
             (walk if presets is WALK_PRESETS else running).append(seed_row(run, body, seed))
-        finished = [str(r.path) for p, s in plan for r in [_run_dir(args, v, s) for v in p.values()]
-                    if r.done.exists() and r.eval_summary.exists()]  # fmt: skip
+        finished = [
+            str(r.path)
+            for p, s in plan
+            for r in [_run_dir(args, v, s) for v in p.values()]
+            if r.done.exists() and r.eval_summary.exists()
+        ]
         report = args.results / "walking"
-        subprocess.run([sys.executable, "-m", "embody", "analyze", *finished, "-o", str(report)], cwd=ROOT,
-                       check=True, env=_env(), stdout=subprocess.DEVNULL)  # fmt: skip
-        page = write_page(args, sorted(walk, key=lambda r: (r.body, r.seed)),
-                          sorted(running, key=lambda r: (r.body, r.seed)), (time.perf_counter() - start) / 60)  # fmt: skip
+        subprocess.run(
+            [sys.executable, "-m", "embody", "analyze", *finished, "-o", str(report)],
+            cwd=ROOT,
+            check=True,
+            env=_env(),
+            stdout=subprocess.DEVNULL,
+        )
+        page = write_page(
+            args,
+            sorted(walk, key=lambda r: (r.body, r.seed)),
+            sorted(running, key=lambda r: (r.body, r.seed)),
+            (time.perf_counter() - start) / 60,
+        )
         print(page.read_text(), flush=True)
     print(f"benchmark wall time: {(time.perf_counter() - start) / 60:.0f} min")
     return 0

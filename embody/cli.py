@@ -8,7 +8,19 @@ import sys
 
 from embody.errors import UserError
 
-COMMANDS = ["run", "eval", "analyze", "sweep", "rollout", "compose", "check", "actions", "validate", "schema", "plugins"]
+COMMANDS = [
+    "run",
+    "eval",
+    "analyze",
+    "sweep",
+    "rollout",
+    "compose",
+    "check",
+    "actions",
+    "validate",
+    "schema",
+    "plugins",
+]
 
 
 def main(argv: list[str] | None = None) -> int:

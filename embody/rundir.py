@@ -88,9 +88,7 @@ class RunDir:
 
     eval_summary = _file("eval/summary.csv", "One row per evaluation episode.")
 
-    openloop = _file(
-        "eval/" + "openloop.npz", "The world model's open-loop predictions, for agents that have one."
-    )
+    openloop = _file("eval/" + "openloop.npz", "The world model's open-loop predictions, for agents that have one.")
 
     snapshots = _file(
         f"eval/frames_{slope_name(0)}.npz", "Frames of the level-ground evaluation for the snapshot strip."

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+from conftest import PAPER_PRESETS, PRESETS
 from pydantic import BaseModel
 
-from conftest import PAPER_PRESETS, PRESETS
 from embody.recipe import load
 from embody.sim.simulation import Simulation
 

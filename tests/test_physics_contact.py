@@ -50,10 +50,24 @@ def test_a_time_constant_under_two_physics_steps_is_a_recipe_error() -> None:
 
 def test_the_cli_exits_1_naming_the_missed_bar() -> None:
     proc = subprocess.run(
-        [sys.executable, "-m", "embody", "check", str(PRESETS / "torque_walk.yaml"), "--set", "terrain.dampratio=0.5",
-         "--episodes", "1", "--steps", "20"],
-        capture_output=True, text=True, cwd=ROOT, timeout=300,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "embody",
+            "check",
+            str(PRESETS / "torque_walk.yaml"),
+            "--set",
+            "terrain.dampratio=0.5",
+            "--episodes",
+            "1",
+            "--steps",
+            "20",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
     assert proc.returncode == 1, proc.stderr
     assert "| drop: restitution |" in proc.stdout and "MISS" in proc.stdout
     assert "bar(s) missed: drop: restitution" in proc.stdout

@@ -4,9 +4,21 @@ from __future__ import annotations
 
 from embody.analysis.results import BARS, SeedRow, comparison_bars, seed_table
 
-WALKING = {**BARS, "return": 300.0, "distance_m": 30.0, "upright": 1.0, "energy_kj": 20.0, "positive_work_kj": 10.0,
-           "cot": 0.3, "strikes_r": 30.0, "strikes_l": 30.0, "flight": 0.0, "grf_median": 1.3, "grf_p99": 2.0,
-           "train_min": 90.0}  # fmt: skip
+WALKING = {
+    **BARS,
+    "return": 300.0,
+    "distance_m": 30.0,
+    "upright": 1.0,
+    "energy_kj": 20.0,
+    "positive_work_kj": 10.0,
+    "cot": 0.3,
+    "strikes_r": 30.0,
+    "strikes_l": 30.0,
+    "flight": 0.0,
+    "grf_median": 1.3,
+    "grf_p99": 2.0,
+    "train_min": 90.0,
+}
 
 
 def row(body: str, seed: int, label: str = "walk", **values: float) -> SeedRow:

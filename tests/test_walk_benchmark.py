@@ -15,16 +15,41 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-SMALL = ["--steps", "300", "--seeds", "0", "--running-seeds", "--set", "train.train_ratio=8",
-         "--set", "control.episode_steps=50", "--set", "train.prefill_episodes=1", "--set", "agent.batch_size=4",
-         "--set", "agent.batch_length=16", "--set", "train.checkpoint_every=300", "--set", "train.eval_every=300",
-         "--set", "agent.compile=false"]  # fmt: skip
+SMALL = [
+    "--steps",
+    "300",
+    "--seeds",
+    "0",
+    "--running-seeds",
+    "--set",
+    "train.train_ratio=8",
+    "--set",
+    "control.episode_steps=50",
+    "--set",
+    "train.prefill_episodes=1",
+    "--set",
+    "agent.batch_size=4",
+    "--set",
+    "agent.batch_length=16",
+    "--set",
+    "train.checkpoint_every=300",
+    "--set",
+    "train.eval_every=300",
+    "--set",
+    "agent.compile=false",
+]
 
 
 def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     """Three walking seeds and one running seed, each one sweep of both bodies with the budget and nothing else."""
-    proc = subprocess.run([sys.executable, "benchmarks/walk_from_state.py", "--dry-run", "--jobs", "2"], cwd=ROOT,
-                          capture_output=True, text=True, timeout=120, check=True)  # fmt: skip
+    proc = subprocess.run(
+        [sys.executable, "benchmarks/walk_from_state.py", "--dry-run", "--jobs", "2"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
     commands = [line.split() for line in proc.stdout.splitlines()]
     assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == ["0", "1", "2", "0"]
     assert [cmd[cmd.index("sweep") + 1].split("/")[-1] for cmd in commands] == ["passive_walk.yaml"] * 3 + [
@@ -40,12 +65,19 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
     env = {**os.environ, "MUJOCO_GL": "egl"}
     proc = subprocess.run(
         [sys.executable, "benchmarks/walk_from_state.py", *SMALL, "--out", str(runs), "--results", str(results)],
-        cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
-    )  # fmt: skip
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     page = (results / "walking.md").read_text()
-    rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:-1]]
-            for line in page.splitlines() if line.startswith(("| passive | 0", "| torque | 0"))}  # fmt: skip
+    rows = {
+        line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:-1]]
+        for line in page.splitlines()
+        if line.startswith(("| passive | 0", "| torque | 0"))
+    }
     assert set(rows) == {"passive", "torque"}
     for body, preset in (("passive", "passive_walk_state"), ("torque", "torque_walk_state")):
         run = runs / preset / "seed0"
@@ -64,6 +96,10 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
     # Rerunning resumes: both runs are finished, so the sweep skips them and the page is written again.
     again = subprocess.run(
         [sys.executable, "benchmarks/walk_from_state.py", *SMALL, "--out", str(runs), "--results", str(results)],
-        cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
-    )  # fmt: skip
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert again.returncode == 0 and "finished, skipped" in again.stdout, again.stdout[-2000:]

@@ -132,7 +132,9 @@ def label(m: GaitMetrics, distance: float) -> str:
     return WALK
 
 
-def gait_metrics(foot_load: np.ndarray, flight: np.ndarray, grf: np.ndarray, root: np.ndarray, dt: float) -> GaitMetrics:
+def gait_metrics(
+    foot_load: np.ndarray, flight: np.ndarray, grf: np.ndarray, root: np.ndarray, dt: float
+) -> GaitMetrics:
     """Gait of one episode from its per-step record: `foot_load` (T, 2) each foot's loaded share of the step's
     substeps, `flight` (T,) or (T, 1) the share with no foot loaded, `grf` (T, 3) the vertical ground force's
     mean, peak and peak 10 ms moving average over the step [body weights], `root` (T, 3) pelvis x, height, ẋ.
@@ -204,8 +206,6 @@ def right_leg_profiles(
         sd = curves.std(axis=0, ddof=1) if len(cycles) > 1 else np.zeros(CYCLE_POINTS)
         profiles[name] = JointProfile(curves.mean(axis=0), sd, len(cycles))
     return profiles
-
-
 
 
 def plot_gait(

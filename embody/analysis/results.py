@@ -37,8 +37,6 @@ class SeedRow:
         return self.label in (WALK, RUN) and all(v[k] >= bar for k, bar in BARS.items())
 
 
-
-
 def seed_row(run: RunDir, body: str, seed: int) -> SeedRow:
     """The level-ground greedy evaluation of a finished, evaluated run."""
     recipe = load(run.recipe)
@@ -72,13 +70,21 @@ def seed_row(run: RunDir, body: str, seed: int) -> SeedRow:
     return SeedRow(body, seed, values, max(set(labels), key=labels.count))
 
 
-COLUMNS = [("return", "greedy return", ".1f"), ("distance_m", "distance in 25 s (m)", ".1f"),
-           ("upright", "upright", ".2f"), ("energy_kj", "Σ\\|F·v\\|dt (kJ)", ".2f"),
-           ("positive_work_kj", "positive work (kJ)", ".2f"), ("cot", "cost of transport", ".2f"),
-           ("strikes_r", "strikes R", ".0f"), ("strikes_l", "strikes L", ".0f"),
-           ("alternation", "alternation", ".2f"), ("flight", "flight", ".2f"),
-           ("grf_median", "peak vGRF per stride, median (BW)", ".2f"), ("grf_p99", "p99 (BW)", ".2f"),
-           ("train_min", "training (min)", ".0f")]  # fmt: skip
+COLUMNS = [
+    ("return", "greedy return", ".1f"),
+    ("distance_m", "distance in 25 s (m)", ".1f"),
+    ("upright", "upright", ".2f"),
+    ("energy_kj", "Σ\\|F·v\\|dt (kJ)", ".2f"),
+    ("positive_work_kj", "positive work (kJ)", ".2f"),
+    ("cot", "cost of transport", ".2f"),
+    ("strikes_r", "strikes R", ".0f"),
+    ("strikes_l", "strikes L", ".0f"),
+    ("alternation", "alternation", ".2f"),
+    ("flight", "flight", ".2f"),
+    ("grf_median", "peak vGRF per stride, median (BW)", ".2f"),
+    ("grf_p99", "p99 (BW)", ".2f"),
+    ("train_min", "training (min)", ".0f"),
+]
 
 
 def seed_table(rows: list[SeedRow]) -> str:
@@ -96,7 +102,9 @@ def seed_table(rows: list[SeedRow]) -> str:
             sd = np.nanstd(v, ddof=1) if np.isfinite(v).sum() > 1 else 0.0
             cells.append(f"{np.nanmean(v) if np.isfinite(v).any() else float('nan'):{f}} ± {sd:{f}}")
         walks = sum(r.walks() for r in mine)
-        lines.append(f"| **{body}** | mean ± sd of {len(mine)} | {walks}/{len(mine)} walk | " + " | ".join(cells) + " |")
+        lines.append(
+            f"| **{body}** | mean ± sd of {len(mine)} | {walks}/{len(mine)} walk | " + " | ".join(cells) + " |"
+        )
     return "\n".join(lines)
 
 
@@ -107,19 +115,25 @@ def comparison_bars(rows: list[SeedRow]) -> list[str]:
         mine = [r for r in rows if r.body == body]
         if mine:
             walks = sum(r.walks() for r in mine)
-            out.append(f"- {body}: {walks} of {len(mine)} seeds walk by every bar "
-                       f"({'pass' if walks >= 2 else 'MISS'}: at least 2 of 3)")  # fmt: skip
+            out.append(
+                f"- {body}: {walks} of {len(mine)} seeds walk by every bar "
+                f"({'pass' if walks >= 2 else 'MISS'}: at least 2 of 3)"
+            )
     walking = [r for r in rows if r.walks()]
     if walking:
         med = max(r.values["grf_median"] for r in walking)
         p99 = max(r.values["grf_p99"] for r in walking)
         ok = med <= GRF_MEDIAN and p99 <= GRF_P99
-        out.append(f"- peak vertical force of the walking seeds: median ≤ {med:.2f} BW (bar {GRF_MEDIAN}), "
-                   f"p99 ≤ {p99:.2f} BW (bar {GRF_P99}): {'pass' if ok else 'MISS'}")  # fmt: skip
+        out.append(
+            f"- peak vertical force of the walking seeds: median ≤ {med:.2f} BW (bar {GRF_MEDIAN}), "
+            f"p99 ≤ {p99:.2f} BW (bar {GRF_P99}): {'pass' if ok else 'MISS'}"
+        )
     means = {b: [r.values["energy_kj"] for r in rows if r.body == b] for b in ("passive", "torque")}
     if all(means.values()):
         ratio = float(np.mean(means["passive"]) / np.mean(means["torque"]))
         ok = RATIO[0] <= ratio <= RATIO[1]
-        out.append(f"- energy ratio passive / torque of the seed means: {ratio:.2f} (bar {RATIO[0]}-{RATIO[1]}; "
-                   f"the paper 17.0 / 63.6 = 0.27): {'pass' if ok else 'MISS'}")  # fmt: skip
+        out.append(
+            f"- energy ratio passive / torque of the seed means: {ratio:.2f} (bar {RATIO[0]}-{RATIO[1]}; "
+            f"the paper 17.0 / 63.6 = 0.27): {'pass' if ok else 'MISS'}"
+        )
     return out

@@ -53,7 +53,7 @@ class PlanarBipedConfig(ComponentConfig):
         0.05,
         gt=0,
         le=0.4,
-        description="the tibia's collision capsule stops this far above the ankle axis, so the foot carries the load [m]",
+        description="the tibia's collision capsule stops this far above the ankle axis: the foot carries the load [m]",
     )
     limit_solref: tuple[Annotated[float, Field(gt=0, le=1)], Annotated[float, Field(gt=0, le=10)]] = Field(
         (0.005, 1.0), description="joint-limit stiffness (time constant, damping ratio)"
@@ -147,9 +147,7 @@ class PlanarBiped(Body):
             solref_limit=list(self.config.limit_solref),
         )
 
-    def _capsule(
-        self, body: mujoco.MjsBody, name: str, a: list[float], b: list[float], rgba: list[float]
-    ) -> None:
+    def _capsule(self, body: mujoco.MjsBody, name: str, a: list[float], b: list[float], rgba: list[float]) -> None:
         body.add_geom(
             name=name,
             type=mujoco.mjtGeom.mjGEOM_CAPSULE,

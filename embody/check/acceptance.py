@@ -48,10 +48,14 @@ def drop_rows(recipe: BaseModel) -> list[Row]:
     return [
         Row("drop: restitution", f"{d.restitution:.3f}", f"<= {RESTITUTION}", d.restitution <= RESTITUTION),
         Row("drop: flights after touchdown", str(d.flights), "0", d.flights == 0),
-        Row("drop: penetration", f"{d.penetration * 1000:.2f} mm", f"<= {DROP_DEPTH * 1000:g} mm",
-            d.penetration <= DROP_DEPTH),
+        Row(
+            "drop: penetration",
+            f"{d.penetration * 1000:.2f} mm",
+            f"<= {DROP_DEPTH * 1000:g} mm",
+            d.penetration <= DROP_DEPTH,
+        ),
         Row("drop: settled force", f"{share:.3f} body weights", f"1 ± {SETTLED}", abs(share - 1) <= SETTLED),
-    ]  # fmt: skip
+    ]
 
 
 def survey_rows(recipe: BaseModel, label: str, episodes: int, steps: int) -> list[Row]:
@@ -60,16 +64,28 @@ def survey_rows(recipe: BaseModel, label: str, episodes: int, steps: int) -> lis
     pen = np.asarray(s.foot_penetration) * 1000 if s.foot_penetration else np.zeros(1)
     stray = sorted(set(s.upright_non_foot))
     return [
-        Row(f"{label}: finite", "yes" if s.nan_step is None else f"NaN at step {s.nan_step}", "no NaN",
-            s.nan_step is None),
+        Row(
+            f"{label}: finite",
+            "yes" if s.nan_step is None else f"NaN at step {s.nan_step}",
+            "no NaN",
+            s.nan_step is None,
+        ),
         Row(f"{label}: MuJoCo warnings", str(s.warnings), "0", s.warnings == 0),
-        Row(f"{label}: foot penetration max", f"{pen.max():.2f} mm", f"<= {DEPTH_MAX * 1000:g} mm",
-            pen.max() <= DEPTH_MAX * 1000),
-        Row(f"{label}: foot penetration p99", f"{np.percentile(pen, 99):.2f} mm", f"<= {DEPTH_P99 * 1000:g} mm",
-            np.percentile(pen, 99) <= DEPTH_P99 * 1000),
+        Row(
+            f"{label}: foot penetration max",
+            f"{pen.max():.2f} mm",
+            f"<= {DEPTH_MAX * 1000:g} mm",
+            pen.max() <= DEPTH_MAX * 1000,
+        ),
+        Row(
+            f"{label}: foot penetration p99",
+            f"{np.percentile(pen, 99):.2f} mm",
+            f"<= {DEPTH_P99 * 1000:g} mm",
+            np.percentile(pen, 99) <= DEPTH_P99 * 1000,
+        ),
         Row(f"{label}: non-foot contacts while upright", ", ".join(stray) or "none", "none", not stray),
         Row(f"{label}: peak vertical ground force", f"{s.peak_force / s.weight:.0f} body weights", "printed", None),
-    ]  # fmt: skip
+    ]
 
 
 def check(recipe: BaseModel, episodes: int = 10, steps: int = 500) -> list[Row]:

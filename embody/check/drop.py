@@ -93,4 +93,3 @@ def drop(composed: Composed, height: float = 0.03, settle_s: float = 2.0) -> Dro
     contacts, _ = ground_contacts(data, ground)
     settled = float(normal_forces(model, data, contacts).sum())
     return Drop(touchdown, rise / touchdown if touchdown else float("nan"), flights, depth, settled, weight)
-

@@ -179,12 +179,20 @@ def _ground_sensors(spec: mujoco.MjSpec, parts: BodyParts, ground: str) -> None:
     simulation reads the gait's forces from sensordata every substep instead of decoding each contact."""
     pairs = [(f"{GROUND_FORCE}:{g}", mujoco.mjtObj.mjOBJ_GEOM, g) for side in SIDES for g in parts.feet[side]]
     for name, objtype, obj in [*pairs, (f"{GROUND_FORCE}:{parts.root}", mujoco.mjtObj.mjOBJ_XBODY, parts.root)]:
-        spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=objtype, objname=obj,
-                        reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=ground, intprm=_FORCE_NETFORCE)  # fmt: skip
+        spec.add_sensor(
+            name=name,
+            type=mujoco.mjtSensor.mjSENS_CONTACT,
+            objtype=objtype,
+            objname=obj,
+            reftype=mujoco.mjtObj.mjOBJ_GEOM,
+            refname=ground,
+            intprm=_FORCE_NETFORCE,
+        )
 
 
 def _sensor_addresses(model: mujoco.MjModel, parts: BodyParts) -> dict[str, list[int]]:
     """Each side's foot sensors and the whole body's (key: the root body), as sensordata addresses."""
+
     def adr(name: str) -> int:
         return int(model.sensor_adr[model.sensor(f"{GROUND_FORCE}:{name}").id])
 

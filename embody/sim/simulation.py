@@ -103,9 +103,18 @@ class Simulation:
     def diagnostic_shapes(self) -> dict[str, int]:
         """The length of each diagnostic vector of a step (the per-actuator work and foot contacts included)."""
         n_angles = len(SIDES) * len(self.parts.angles)
-        return {"joint_angles": self._angles.size, "angles": n_angles, "root": 3,
-                "work_abs": self.model.nu, "work_pos": self.model.nu, "damping_work": 2,
-                "contacts": len(SIDES), "foot_load": len(SIDES), "flight": 1, "grf": 3}  # fmt: skip
+        return {
+            "joint_angles": self._angles.size,
+            "angles": n_angles,
+            "root": 3,
+            "work_abs": self.model.nu,
+            "work_pos": self.model.nu,
+            "damping_work": 2,
+            "contacts": len(SIDES),
+            "foot_load": len(SIDES),
+            "flight": 1,
+            "grf": 3,
+        }
 
     def seed(self, seed: int | None) -> None:
         """Seed the reset noise."""
@@ -189,9 +198,7 @@ class Simulation:
         bad = [w for w in BADNESS if d.warning[w].number]
         if bad or not np.isfinite(d.qpos).all():
             what = ", ".join(mujoco.mjtWarning(w).name for w in bad) or "NaN in qpos"
-            raise PhysicsError(
-                f"physics diverged at control step {self.t} of the episode (t = {d.time:.3f} s): {what}"
-            )
+            raise PhysicsError(f"physics diverged at control step {self.t} of the episode (t = {d.time:.3f} s): {what}")
 
     def _gait(self) -> dict[str, np.ndarray]:
         """The step's gait record from its substeps: each foot's loaded share, the share with no foot loaded, and

@@ -36,7 +36,9 @@ class SlopeConfig(ComponentConfig):
     )
     dampratio: float = Field(DAMPRATIO, ge=0.5, le=10, description="the ground's damping ratio; 1 is critical")
     solimp: tuple[
-        Annotated[float, Field(ge=0.5, lt=1)], Annotated[float, Field(ge=0.5, lt=1)], Annotated[float, Field(gt=0, le=0.1)]
+        Annotated[float, Field(ge=0.5, lt=1)],
+        Annotated[float, Field(ge=0.5, lt=1)],
+        Annotated[float, Field(gt=0, le=0.1)],
     ] = Field(SOLIMP, description="MuJoCo's impedance at first touch, from `width` [m] deep, and that width")
 
 

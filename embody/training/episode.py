@@ -29,8 +29,13 @@ class Row(NamedTuple):
 
     def batch(self) -> tuple[Tensor, Tensor, Tensor, Tensor, Tensor]:
         """The row as five one-row tensors, the layout of ``Replay.add``."""
-        return (self.obs.unsqueeze(0), torch.tensor([self.action]), torch.tensor([self.reward]),
-                torch.tensor([self.is_first]), torch.tensor([self.is_terminal]))  # fmt: skip
+        return (
+            self.obs.unsqueeze(0),
+            torch.tensor([self.action]),
+            torch.tensor([self.reward]),
+            torch.tensor([self.is_first]),
+            torch.tensor([self.is_terminal]),
+        )
 
 
 @dataclass

@@ -4,17 +4,20 @@ The defaults are the settings that learn both CartPole (benchmarks/learning_know
 (benchmarks/walk_from_state.py); no benchmark overrides them. Where they leave DreamerV2 as published, the
 reason is measured (docs/agent.md has the table):
 
-| setting | DreamerV2 Atari | DreamerV2 DMC | embody | why |
-|---|---|---|---|---|
-| kl_free | 0 | 1 nat | 1 nat pixels, 0 state | a state vector's batch KL stayed at 0.75-0.95 nats on CartPole: under 1 free nat the prior got no gradient |
-| kl_scale | 0.1 | 1.0 | 1.0 | DMC's pairing, for continuous physics seen through a camera |
-| obs_norm | - | - | on | DreamerV2's unit-variance decoder all but ignored small-scale state dimensions (the pole angle's error fell 3x) |
-| return_norm | off | off | on | DreamerV3's; the paper's dense rewards give returns ~100x an Atari game's, the entropy bonus vanished and both walkers' policies collapsed onto one action in 7-9k env steps |
-| actor_entropy | 1e-3 | 1e-4 | 3e-2 | with return_norm and 1e-3 the walkers still collapsed by 11k steps (0.01 nats) |
-| model_lr / actor_lr | 2e-4 / 4e-5 | 3e-4 / 8e-5 | 3e-4 / 2e-4 | Atari's rates are tuned for 10^8 frames; at 10^5 env steps the actor barely moved |
-| critic_lr | 1e-4 | 8e-5 | 3e-4 | with 1e-4 the behaviour learner did not learn CartPole even on the true dynamics |
-| slow_critic_update | 100 | 100 | 10 | the same measurement: the slow target lagged a 2,000-update run |
-| actor gradient | REINFORCE | dynamics | REINFORCE | discrete actions (actor_grad_mix selects DMC's) |
+setting: DreamerV2 Atari / DMC -> embody, and why (docs/agent.md has the full table):
+
+- kl_free: 0 / 1 nat -> 1 nat for pixels, 0 for state vectors. A state vector's batch KL stayed at
+  0.75-0.95 nats on CartPole: under 1 free nat the prior got no gradient.
+- kl_scale: 0.1 / 1.0 -> 1.0, DMC's pairing, for continuous physics seen through a camera.
+- obs_norm: none -> on. DreamerV2's unit-variance decoder all but ignored small-scale state dimensions.
+- return_norm: off / off -> on (DreamerV3's). The paper's dense rewards give returns ~100x an Atari game's;
+  the entropy bonus vanished and both walkers' policies collapsed onto one action in 7-9k env steps.
+- actor_entropy: 1e-3 / 1e-4 -> 3e-2. With return_norm and 1e-3 the walkers still collapsed by 11k steps.
+- model_lr / actor_lr: 2e-4 / 4e-5 (Atari) -> 3e-4 / 2e-4. Atari's are tuned for 10^8 frames; at 10^5 env
+  steps the actor barely moved.
+- critic_lr: 1e-4 -> 3e-4, and slow_critic_update: 100 -> 10. With Atari's the behaviour learner did not learn
+  CartPole even on the true dynamics, and the slow target lagged a 2,000-update run.
+- the actor's gradient: REINFORCE (Atari's, for discrete actions); actor_grad_mix selects DMC's dynamics one.
 
 Every field can be overridden from a recipe's ``agent:`` section. Size-dependent fields default to ``None``
 and are filled from ``SIZES[size]`` unless the recipe sets them explicitly.
