@@ -36,14 +36,17 @@ from typing import Any
 import torch
 from tensordict import TensorDict
 from torch.utils.flop_counter import FlopCounterMode
-from torchrl.data import Composite, OneHot, Unbounded, UnboundedDiscrete
 
-from embody.agents.dreamerv2 import DreamerV2Agent, DreamerV2Config
+from embody.agents.dreamerv2 import DreamerV2Agent
 from embody.agents.dreamerv2.precision import resolve_precision
+from embody.agents.dreamerv2.synthetic import make_agent, make_batch
 
-ACTIONS, STATE_DIM = 24, 20
-VARIANTS = {"unfused": {"compile": False, "fused_heads": False}, "eager": {"compile": False},
-            "step": {"compile": True}, "compiled": {"compile": True, "compile_scope": "graph"}}  # fmt: skip
+VARIANTS = {
+    "unfused": {"compile": False, "fused_heads": False},
+    "eager": {"compile": False},
+    "step": {"compile": True},
+    "compiled": {"compile": True, "compile_scope": "graph"},
+}
 
 
 def matmul_flops(dtype: torch.dtype, n: int = 2048, seconds: float = 1.5) -> float:
@@ -56,31 +59,6 @@ def matmul_flops(dtype: torch.dtype, n: int = 2048, seconds: float = 1.5) -> flo
         a @ b
         reps += 1
     return 2 * n**3 * reps / (time.perf_counter() - t0)
-
-
-def make_batch(obs: str, B: int, T: int) -> TensorDict:
-    """A random (B, T) batch in the agent's update layout (uint8 64×64 frames, or a state vector)."""
-    g = torch.Generator().manual_seed(0)
-    action = torch.nn.functional.one_hot(torch.randint(ACTIONS, (B, T), generator=g), ACTIONS).float()
-    is_first = torch.zeros(B, T, 1, dtype=torch.bool)
-    is_first[:, 0] = True
-    if obs == "pixels":
-        x = {"pixels": torch.randint(0, 256, (B, T, 1, 64, 64), dtype=torch.uint8, generator=g)}
-    else:
-        x = {"observation": torch.randn(B, T, STATE_DIM, generator=g)}
-    return TensorDict({**x, "action": action, "reward": torch.randn(B, T, 1, generator=g), "is_first": is_first,
-                       "is_terminal": torch.zeros(B, T, 1, dtype=torch.bool)}, batch_size=[B, T])  # fmt: skip
-
-
-def make_agent(obs: str, size: str, precision: str, device: str, **over: Any) -> DreamerV2Agent:
-    """A seeded agent of one variant."""
-    torch.manual_seed(0)
-    cfg = DreamerV2Config(size=size, precision=precision, **over)
-    if obs == "pixels":
-        spec = Composite(pixels=UnboundedDiscrete(shape=(1, 64, 64), dtype=torch.uint8))
-    else:
-        spec = Composite(observation=Unbounded(shape=(STATE_DIM,)))
-    return DreamerV2Agent(cfg, spec, OneHot(ACTIONS), device)
 
 
 def _timed(fn: Any, device: str) -> float:
@@ -108,8 +86,13 @@ def bench(
     with FlopCounterMode(display=False) as counter:
         agents["eager"].update(batch)
     ops = top_ops(agents["unfused"], batch, profile) if profile and device == "cpu" else []
-    return {"times": times, "flops": counter.get_total_flops(), "compile_s": compile_s,
-            "parts": parts(agents["eager"], batch, device), "ops": ops}  # fmt: skip
+    return {
+        "times": times,
+        "flops": counter.get_total_flops(),
+        "compile_s": compile_s,
+        "parts": parts(agents["eager"], batch, device),
+        "ops": ops,
+    }
 
 
 def top_ops(agent: DreamerV2Agent, batch: TensorDict, n: int) -> list[tuple[str, float, float]]:
@@ -149,8 +132,9 @@ def parts(agent: DreamerV2Agent, batch: TensorDict, device: str, reps: int = 3) 
         with autocast(cfg.precision, dev):
             post, _, _ = wm.rssm.observe(embed.detach(), batch["action"], batch["is_first"][..., 0])
         post.h.float().mean().backward()
-        start = type(post)(post.h.detach().reshape(-1, cfg.deter).float(),
-                           post.z.detach().reshape(-1, cfg.stoch, cfg.classes).float())  # fmt: skip
+        start = type(post)(
+            post.h.detach().reshape(-1, cfg.deter).float(), post.z.detach().reshape(-1, cfg.stoch, cfg.classes).float()
+        )
         feats, logp, ent = bh.imagine(wm, start)
         (logp.mean() + ent.mean()).backward()
 
@@ -159,16 +143,13 @@ def parts(agent: DreamerV2Agent, batch: TensorDict, device: str, reps: int = 3) 
         feat = post.feat().detach().float()
         B, T = obs.shape[:2]
         logits = torch.zeros(B, T, cfg.stoch, cfg.classes, device=dev)
-        total, _ = wm.objective(
-            obs, feat, logits, logits, batch["reward"][..., 0], batch["is_terminal"][..., 0]
+        total, _ = wm.objective(obs, feat, logits, logits, batch["reward"][..., 0], batch["is_terminal"][..., 0])
+        start = type(post)(
+            post.h.detach().reshape(-1, cfg.deter).float(), post.z.detach().reshape(-1, cfg.stoch, cfg.classes).float()
         )
-        start = type(post)(post.h.detach().reshape(-1, cfg.deter).float(),
-                           post.z.detach().reshape(-1, cfg.stoch, cfg.classes).float())  # fmt: skip
         with torch.no_grad():
             feats, logp, ent = bh.imagine(wm, start)
-        a, c, _ = bh.objective(
-            feats, logp.requires_grad_(), ent.requires_grad_(), batch["is_terminal"].reshape(-1)
-        )
+        a, c, _ = bh.objective(feats, logp.requires_grad_(), ent.requires_grad_(), batch["is_terminal"].reshape(-1))
         (total + a + c).backward()
 
     def optimiser() -> None:
@@ -191,15 +172,25 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--obs", choices=["pixels", "state"], default="pixels")
     p.add_argument("--sizes", default="tiny,dmc,paper")
-    p.add_argument("--precision", default="auto", help="auto (what the agent would pick here), or a comma list of bf16 and/or fp32")
+    p.add_argument(
+        "--precision", default="auto", help="auto (what the agent would pick here), or a comma list of bf16 and/or fp32"
+    )
     p.add_argument("--iters", type=int, default=5, help="timed updates per variant (median reported)")
     p.add_argument("--threads", type=int, default=2, help="torch threads (0 = torch's default)")
     p.add_argument("--device", default="cpu")
-    p.add_argument("--variants", default=",".join(VARIANTS),
-                   help="comma list; unfused (the baseline) and eager always run. Compiling 'compiled' (graph) takes "
-                        "minutes per shape on 2 cores, so leave it out for a quick run")  # fmt: skip
-    p.add_argument("--profile", type=int, default=0, metavar="N",
-                   help="also print the N operators that take the most time in an unfused update (CPU)")  # fmt: skip
+    p.add_argument(
+        "--variants",
+        default=",".join(VARIANTS),
+        help="comma list; unfused (the baseline) and eager always run. Compiling 'compiled' (graph) takes "
+        "minutes per shape on 2 cores, so leave it out for a quick run",
+    )
+    p.add_argument(
+        "--profile",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also print the N operators that take the most time in an unfused update (CPU)",
+    )
     args = p.parse_args()
     # unfused is the baseline; the FLOPs and the parts are measured on eager
     variants = ["unfused", "eager", *(v for v in args.variants.split(",") if v not in ("unfused", "eager"))]
@@ -207,9 +198,7 @@ def main() -> int:
         p.error(f"unknown variants {sorted(unknown)}; valid: {', '.join(VARIANTS)}")
     if args.threads:
         torch.set_num_threads(args.threads)
-    print(
-        f"torch {torch.__version__}, {torch.get_num_threads()} threads, device {args.device}, obs {args.obs}"
-    )
+    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, device {args.device}, obs {args.obs}")
     auto = resolve_precision("auto", torch.device(args.device))
     native = "bf16 is native here" if auto == "bf16" else "bf16 is emulated here (no native bf16 matmul)"
     print(f"precision auto -> {auto}: {native}")
@@ -220,8 +209,11 @@ def main() -> int:
     peak = {prec: matmul_flops(dtypes[prec]) for prec in precisions}  # only the precisions timed: emulated is slow
     print("matmul 2048²: " + ", ".join(f"{prec} {rate / 1e9:.0f} GFLOP/s" for prec, rate in peak.items()))
     shown = variants[-1]  # the speed-up column's variant
-    print(f"{'size':>6} {'prec':>5} " + " ".join(f"{v + ' s':>10}" for v in variants)
-          + f" {'speed-up':>8} {'GFLOP/upd':>9} {'GFLOP/s':>8} {'% of mm':>9} {'compile s':>9}  parts of an eager update")  # fmt: skip
+    print(
+        f"{'size':>6} {'prec':>5} "
+        + " ".join(f"{v + ' s':>10}" for v in variants)
+        + f" {'speed-up':>8} {'GFLOP/upd':>9} {'GFLOP/s':>8} {'% of mm':>9} {'compile s':>9}  parts of an eager update"
+    )
     print(f"(speed-up, FLOP/s and compile time are those of '{shown}' against 'unfused'; % of its precision's matmul)")
     best: dict[tuple[str, str], float] = {}
     for size in args.sizes.split(","):
@@ -232,17 +224,21 @@ def main() -> int:
             best[size, prec] = min(med.values())
             total = sum(r["parts"].values())
             shares = ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in r["parts"].items())
-            print(f"{size:>6} {prec:>5} " + " ".join(f"{med[v]:>10.3f}" for v in variants)
-                  + f" {med['unfused'] / med[shown]:>7.2f}× {r['flops'] / 1e9:>9.1f} {rate / 1e9:>8.1f} "
-                  f"{100 * rate / peak[prec]:>8.0f}% {r['compile_s'][shown]:>9.0f}  {shares}", flush=True)  # fmt: skip
+            print(
+                f"{size:>6} {prec:>5} "
+                + " ".join(f"{med[v]:>10.3f}" for v in variants)
+                + f" {med['unfused'] / med[shown]:>7.2f}× {r['flops'] / 1e9:>9.1f} {rate / 1e9:>8.1f} "
+                f"{100 * rate / peak[prec]:>8.0f}% {r['compile_s'][shown]:>9.0f}  {shares}",
+                flush=True,
+            )
             if r["ops"]:
-                print("    unfused update, costliest operators: "
-                      + ", ".join(f"{k} {t * 1e3:.0f} ms ({100 * f:.0f}%)" for k, t, f in r["ops"]))  # fmt: skip
+                print(
+                    "    unfused update, costliest operators: "
+                    + ", ".join(f"{k} {t * 1e3:.0f} ms ({100 * f:.0f}%)" for k, t, f in r["ops"])
+                )
     for size in args.sizes.split(","):
         if (size, "fp32") in best and (size, "bf16") in best:
-            print(
-                f"{size}: fp32 / bf16 time of the fastest variant = {best[size, 'fp32'] / best[size, 'bf16']:.2f}"
-            )
+            print(f"{size}: fp32 / bf16 time of the fastest variant = {best[size, 'fp32'] / best[size, 'bf16']:.2f}")
     return 0
 
 

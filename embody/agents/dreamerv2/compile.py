@@ -26,7 +26,11 @@ def use_persistent_cache() -> None:
 
 
 def compile_steps(
-    world_model: WorldModel, behavior: Behavior, device: torch.device, scope: str = "step"
+    world_model: WorldModel,
+    behavior: Behavior,
+    device: torch.device,
+    scope: str = "step",
+    cudagraphs: bool | None = None,
 ) -> None:
     """Replace parts of an update's forward pass with ``torch.compile``d versions.
 
@@ -35,14 +39,20 @@ def compile_steps(
     per-op dispatch and small elementwise kernels, and one graph fuses them across steps, forward and
     backward; compiling takes minutes (cached on disk). ``scope="step"``: the RSSM observe step, the
     imagination step and the two loss tails, which compile in seconds but fuse less.
-    On CUDA they run as CUDA graphs (``mode="reduce-overhead"``). Each compiled function is set as an instance
-    attribute that shadows its method, so the eager path is the same code and the callers do not change."""
+    On CUDA they run as CUDA graphs (``mode="reduce-overhead"``) unless ``cudagraphs`` is False (benchmarks time
+    both). Each compiled function is set as an instance attribute that shadows its method, so the eager path is
+    the same code and the callers do not change."""
     use_persistent_cache()
-    mode = "reduce-overhead" if device.type == "cuda" else None
+    graphs = device.type == "cuda" if cudagraphs is None else cudagraphs
+    mode = "reduce-overhead" if graphs else None
     if scope == "graph":
         targets = ((world_model, "sequence_loss"), (behavior, "rollout_loss"))
     else:
-        targets = ((world_model.rssm, "observe_step"), (world_model, "objective"),
-                   (behavior, "imagine_step"), (behavior, "objective"))  # fmt: skip
+        targets = (
+            (world_model.rssm, "observe_step"),
+            (world_model, "objective"),
+            (behavior, "imagine_step"),
+            (behavior, "objective"),
+        )
     for owner, name in targets:
         setattr(owner, name, torch.compile(getattr(owner, name), mode=mode, dynamic=False))
