@@ -91,12 +91,15 @@ def test_the_pixel_benchmark_trains_evaluates_and_reports_the_passive_model(tmp_
     videos = sorted((results / "pixels").glob("openloop_*.mp4"))
     assert strips and videos
     assert f"(pixels/{strips[0].name})" in page and f"(pixels/{videos[0].name})" in page
-    # Rerunning resumes: the run is finished and skipped; without the state run the figure says so.
+    # Rerunning resumes: the run is finished and skipped, its evaluation kept; without the state run the figure
+    # says so.
+    evaluated = (run / "eval" / "summary.csv").stat().st_mtime_ns
     again = subprocess.run(
         [*args, "--state-run", str(tmp_path / "none")], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600
     )
     assert again.returncode == 0 and "finished, skipped" in again.stdout, again.stdout[-2000:]
     assert f"No state run at `{tmp_path / 'none'}`" in (results / "pixels.md").read_text()
+    assert (run / "eval" / "summary.csv").stat().st_mtime_ns == evaluated
 
 
 def test_the_curves_figure_draws_each_runs_running_mean_and_its_evaluations() -> None:
