@@ -17,72 +17,36 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 from embody.analysis.gait import LABEL_RULE
 from embody.analysis.results import SeedRow, comparison_bars, seed_row, seed_table
-from embody.recipe import load
 from embody.rundir import RunDir
+from embody.sweep.benchmark import (
+    EVAL_EPISODES,
+    analyze,
+    benchmark_env,
+    cpu_name,
+    evaluate_once,
+    preset_run,
+    sweep_command,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 WALK_PRESETS = {"passive": "presets/state/passive_walk.yaml", "torque": "presets/state/torque_walk.yaml"}
 RUN_PRESETS = {"passive": "presets/state/passive_run.yaml", "torque": "presets/state/torque_run.yaml"}
-SLOPES = ["-5", "-3", "0", "3"]
-EVAL_EPISODES = 5
 PAPER_KJ = {"walk": (17.0, 63.6), "run": (16.5, 154.9)}  # passive, torque: the paper's energy per 25 s
 
 
-def sweep_commands(args: argparse.Namespace, presets: dict[str, str], seeds: list[int]) -> list[list[str]]:
-    """One `embody sweep` per seed, both bodies in it: the budget, the seed, the jobs and the folder, nothing else."""
-    extra = [a for s in args.set for a in ("--set", s)]
-    return [
-        [
-            sys.executable,
-            "-m",
-            "embody",
-            "sweep",
-            *presets.values(),
-            "--seeds",
-            str(seed),
-            "--steps",
-            str(args.steps),
-            "--jobs",
-            str(args.jobs),
-            "--out",
-            str(args.out),
-            *extra,
-        ]
-        for seed in seeds
-    ]
+def _command(args: argparse.Namespace, presets: dict[str, str], seed: int) -> list[str]:
+    """One `embody sweep` of both bodies for one seed: the budget, the seed, the jobs and the folder only."""
+    return sweep_command([Path(p) for p in presets.values()], seed, args.steps, args.jobs, args.out, args.set)
 
 
-def _env() -> dict[str, str]:
-    return {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "OMP_NUM_THREADS": "1"}
-
-
-def _run_dir(args: argparse.Namespace, preset: str, seed: int) -> RunDir:
-    recipe = load(ROOT / preset, args.set)
-    return RunDir(args.out / recipe.name / f"seed{seed}")
-
-
-def _evaluate(run: RunDir) -> None:
-    """`embody eval` once per finished run (a rerun keeps an evaluation newer than the run's DONE)."""
-    if run.eval_summary.exists() and run.eval_summary.stat().st_mtime > run.done.stat().st_mtime:
-        return
-    cmd = [sys.executable, "-m", "embody", "eval", str(run.path), "--slopes", *SLOPES, "--episodes", str(EVAL_EPISODES)]
-    subprocess.run(cmd, cwd=ROOT, check=True, env=_env(), stdout=subprocess.DEVNULL)
-
-
-def _cpu() -> str:
-    try:
-        model = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if "model name" in line)
-        return model.split(":", 1)[1].strip()
-    except (OSError, StopIteration):
-        return platform.processor() or "unknown CPU"
+def _run(args: argparse.Namespace, preset: str, seed: int) -> RunDir:
+    return preset_run(args.out, ROOT / preset, seed, args.set)
 
 
 def write_page(args: argparse.Namespace, walk: list[SeedRow], run: list[SeedRow], wall_min: float) -> Path:
@@ -91,7 +55,7 @@ def write_page(args: argparse.Namespace, walk: list[SeedRow], run: list[SeedRow]
         "# Walking and running from state: the paper's comparison on a 2-core CPU",
         "",
         f"Written by `python benchmarks/walk_from_state.py` ({args.steps:,} env steps per run, the shipped "
-        f"presets/state/ with no override, {_cpu()}, {os.cpu_count()} cores; benchmark wall time "
+        f"presets/state/ with no override, {cpu_name()}, {os.cpu_count()} cores; benchmark wall time "
         f"{wall_min:.0f} min so far). Greedy evaluation on level ground, {EVAL_EPISODES} episodes per seed.",
         "",
         f"Gait labels ({LABEL_RULE}). A hop or a shuffle is not a walking result, whatever its return.",
@@ -136,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     plan = [(WALK_PRESETS, s) for s in args.seeds] + [(RUN_PRESETS, s) for s in args.running_seeds]
     if args.dry_run:
         for presets, seed in plan:
-            print(" ".join(sweep_commands(args, presets, [seed])[0]))
+            print(" ".join(_command(args, presets, seed)))
         return 0
     args.out.mkdir(parents=True, exist_ok=True)
     args.results.mkdir(parents=True, exist_ok=True)
@@ -144,27 +108,15 @@ def main(argv: list[str] | None = None) -> int:
     walk: list[SeedRow] = []
     running: list[SeedRow] = []
     for presets, seed in plan:
-        [cmd] = sweep_commands(args, presets, [seed])
+        cmd = _command(args, presets, seed)
         print("$", " ".join(cmd), flush=True)
-        subprocess.run(cmd, cwd=ROOT, check=True, env=_env())
+        subprocess.run(cmd, cwd=ROOT, check=True, env=benchmark_env())
         for body, preset in presets.items():
-            run = _run_dir(args, preset, seed)
-            _evaluate(run)
+            run = _run(args, preset, seed)
+            evaluate_once(run, ROOT)
             (walk if presets is WALK_PRESETS else running).append(seed_row(run, body, seed))
-        finished = [
-            str(r.path)
-            for p, s in plan
-            for r in [_run_dir(args, v, s) for v in p.values()]
-            if r.done.exists() and r.eval_summary.exists()
-        ]
-        report = args.results / "walking"
-        subprocess.run(
-            [sys.executable, "-m", "embody", "analyze", *finished, "-o", str(report)],
-            cwd=ROOT,
-            check=True,
-            env=_env(),
-            stdout=subprocess.DEVNULL,
-        )
+        runs = [_run(args, v, s) for p, s in plan for v in p.values()]
+        analyze([r for r in runs if r.done.exists() and r.eval_summary.exists()], args.results / "walking", ROOT)
         page = write_page(
             args,
             sorted(walk, key=lambda r: (r.body, r.seed)),
