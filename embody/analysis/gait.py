@@ -127,7 +127,8 @@ def label(m: GaitMetrics, distance: float) -> str:
         return HOP
     if m.stride_m < 0.15:
         return SHUFFLE
-    if m.flight >= 0.05 and np.nanmean([m.duty_r, m.duty_l]) < 0.5:
+    duties = [d for d in (m.duty_r, m.duty_l) if np.isfinite(d)]
+    if m.flight >= 0.05 and duties and np.mean(duties) < 0.5:
         return RUN
     return WALK
 
