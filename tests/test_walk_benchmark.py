@@ -60,17 +60,15 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
         assert cmd[cmd.index("--steps") + 1] == "100000"
 
 
+def _small_benchmark(runs: Path, results: Path) -> subprocess.CompletedProcess[str]:
+    cmd = [sys.executable, "benchmarks/walk_from_state.py", *SMALL, "--out", str(runs), "--results", str(results)]
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=900)
+
+
 def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path: Path) -> None:
     runs, results = tmp_path / "runs", tmp_path / "results"
-    env = {**os.environ, "MUJOCO_GL": "egl"}
-    proc = subprocess.run(
-        [sys.executable, "benchmarks/walk_from_state.py", *SMALL, "--out", str(runs), "--results", str(results)],
-        cwd=ROOT,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=900,
-    )
+    proc = _small_benchmark(runs, results)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     page = (results / "walking.md").read_text()
     rows = {
@@ -94,12 +92,5 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
     assert "| **passive** | mean ± sd of 1 |" in page and "energy ratio passive / torque" in page
     assert (results / "walking" / "report.md").exists()  # embody analyze ran on both
     # Rerunning resumes: both runs are finished, so the sweep skips them and the page is written again.
-    again = subprocess.run(
-        [sys.executable, "benchmarks/walk_from_state.py", *SMALL, "--out", str(runs), "--results", str(results)],
-        cwd=ROOT,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=900,
-    )
+    again = _small_benchmark(runs, results)
     assert again.returncode == 0 and "finished, skipped" in again.stdout, again.stdout[-2000:]
