@@ -19,7 +19,7 @@ def test_dreamerv2_learns_cartpole(tmp_path: Path) -> None:
     cmd = [sys.executable, str(BENCH), "--seeds", "0", "--steps", "20000", "--threads", "1", "--out", str(tmp_path)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=3600)
     assert done.returncode in (0, 1), done.stderr[-3000:]  # 1: the three-seed mean bar, not this test's
-    with (tmp_path / "CartPole-v1" / "seed0" / "metrics.csv").open() as f:
+    with (tmp_path / "dreamerv2" / "CartPole-v1" / "seed0" / "metrics.csv").open() as f:
         rows = [(int(r["env_step"]), float(r["return"])) for r in csv.DictReader(f)]
     final = sum(r for _, r in rows[-10:]) / 10
     assert rows[-1][0] >= 20_000

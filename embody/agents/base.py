@@ -18,8 +18,11 @@ class Agent(ABC):
 
     capabilities: frozenset[str] = frozenset()
     sequence_shape: tuple[int, int] | None = (
-        None  # (batch size, sequence length) of `update` batches; None: no learning
+        None  # (batch size, sequence length) of `update` batches; None: no learning from replayed slices
     )
+    # An on-policy agent's rollout length n: every n env steps the loop calls `update` with the last n + 1
+    # replay rows, in order, instead of replayed slices, and skips the random prefill; None: not on-policy.
+    rollout: int | None = None
 
     def resolved(self) -> dict[str, Any]:
         """Settings this agent chose when it was built, from the machine or the observations (its ``auto``

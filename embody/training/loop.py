@@ -168,7 +168,6 @@ class _Run:
             self.counters.update(load_checkpoint(run.checkpoints, agent, self.replay))
             read_rows(run.metrics, keep=lambda r: int(r["episode"]) < self.counters["episode"])
             read_rows(run.eval_log, keep=lambda r: int(r["env_step"]) <= self.counters["env_step"])
-            env.set_seed(cfg.seed + self.counters["episode"])  # env RNGs cannot be checkpointed in general
         step, start = self.counters["env_step"], self.counters["learn_start"]
         self.ratio = Ratio(cfg.train_ratio, self.batch_size * length, start=start or 0)
         self.ratio.owed(step if start is not None else 0)  # a resumed run owes nothing for the steps it did
@@ -188,8 +187,12 @@ class _Run:
 
     def collect_episode(self) -> None:
         """One episode, each step's row into the replay as it happens; then evaluate and checkpoint if due."""
-        prefill = self.counters["episode"] < self.cfg.prefill_episodes
+        # An on-policy agent learns from its own rollouts only, so it skips the random prefill.
+        prefill = not self.agent.rollout and self.counters["episode"] < self.cfg.prefill_episodes
         self.current = Episode()
+        # Each episode's env seed follows from its index, since env RNGs cannot be checkpointed in general: a
+        # resumed run meets the same episodes as an uninterrupted one.
+        self.env.set_seed(self.cfg.seed + self.counters["episode"])
         for row in play(self.env, self.prefill_agent if prefill else self.agent, self.obs_key, self.current):
             self.replay.add(*row.batch())
             if not row.is_first:
@@ -209,7 +212,19 @@ class _Run:
             c["learn_start"] = self.ratio.start = c["env_step"]
             for _ in range(self.cfg.pretrain_updates):
                 self._update()
-        if self.learning:
+        rollout = self.agent.rollout
+        if rollout and not prefill:
+            # A rollout's rows run from the observation its first action saw (the reset row, the first time)
+            # to the newest, reset rows included; the first one starts after the prefill.
+            c.setdefault("rollout_start", c["env_step"] - 1)
+            c.setdefault("rollout_row", self.replay.count - 2)
+            if (c["env_step"] - c["rollout_start"]) % rollout == 0:
+                c["learn_start"] = c["learn_start"] or c["env_step"]
+                rows = self.replay.latest(self.replay.count - c["rollout_row"])
+                self.logs.add_update(self.agent.update(rows))
+                c["updates"] += 1
+                c["rollout_row"] = self.replay.count - 1
+        elif self.learning and self.agent.sequence_shape:
             for _ in range(self.ratio.owed(c["env_step"])):
                 self._update()
         if self.log_every.due(c["env_step"]):
@@ -230,7 +245,7 @@ class _Run:
         """Greedy-policy episodes on a separate env; one eval.csv row with the mean return and length."""
         if self.eval_env is None:
             self.eval_env = self.env_factory()
-            self.eval_env.set_seed(self.cfg.seed + 10_000)
+        self.eval_env.set_seed(self.cfg.seed + 10_000 + self.counters["env_step"])  # the same after a resume
         eps = [
             run_episode(self.eval_env, self.agent, self.obs_key, explore=False) for _ in range(self.cfg.eval_episodes)
         ]

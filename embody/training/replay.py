@@ -95,6 +95,13 @@ class Replay:
         td["is_first"][:, 0] = True  # every slice starts from the zero state
         return td
 
+    def latest(self, n: int) -> TensorDict:
+        """The last ``n`` rows written, oldest first, as stored (action indices, (n,) scalars)."""
+        if n > min(self.count, self.capacity):
+            raise ValueError(f"the replay holds {min(self.count, self.capacity)} rows, fewer than {n}")
+        idx = (torch.arange(self.count - n, self.count) % self.capacity).tolist()
+        return self.buffer.storage[idx]
+
     def dumps(self, path: str | Path) -> None:
         """Write the buffer (storage, sampler, writer) and the row count to the directory ``path``."""
         path = Path(path)
