@@ -144,8 +144,10 @@ def test_ppo_learns_cartpole_through_the_loop(tmp_path: Path) -> None:
     assert sum(returns[-10:]) / 10 > 100
 
 
-def test_the_ppo_presets_train_the_paper_bodies_through_embody_run(tmp_path: Path) -> None:
-    """The baseline recipes on the paper's bodies: a few rollouts through the CLI, with updates and a run dir."""
+@pytest.mark.parametrize("observation", ["state", "pixels"])
+def test_the_ppo_presets_train_the_paper_bodies_through_embody_run(tmp_path: Path, observation: str) -> None:
+    """The baseline recipes on the paper's bodies, from state and from the camera: a few rollouts through the
+    CLI, with updates and a run dir."""
     cmd = [
         sys.executable,
         "-m",
@@ -163,6 +165,8 @@ def test_the_ppo_presets_train_the_paper_bodies_through_embody_run(tmp_path: Pat
         "control.episode_steps=50",
         "--set",
         "train.eval_every=300",
+        "--set",
+        f"observation.type={observation}",
     ]
     root = Path(__file__).resolve().parents[1]
     done = subprocess.run(cmd, cwd=root, capture_output=True, text=True, timeout=600)

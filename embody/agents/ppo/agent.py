@@ -1,5 +1,6 @@
 """PPO on TorchRL's parts: ``ClipPPOLoss`` and ``GAE`` over an MLP actor (a categorical over the action table)
-and an MLP critic.
+and an MLP critic, each on its own encoder: the state vector as it is, or camera pixels through DreamerV2's
+convolutional encoder.
 
 The loop hands ``update`` the last ``rollout + 1`` replay rows every ``rollout`` env steps (``Agent.rollout``).
 The policy has not changed since it collected them, so the behaviour log-probabilities are the current policy's
@@ -19,6 +20,7 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from embody.agents.base import Agent
+from embody.agents.dreamerv2.networks import ConvEncoder
 from embody.agents.ppo.config import PPOConfig
 from embody.envs.keys import observation_key
 
@@ -34,6 +36,28 @@ def _mlp(inputs: int, outputs: int, cfg: PPOConfig, gain: float) -> nn.Sequentia
             nn.init.orthogonal_(layer.weight, gain if layer is layers[-1] else 2**0.5)
             nn.init.zeros_(layer.bias)
     return nn.Sequential(*layers)
+
+
+class Encoder(nn.Module):
+    """A state vector unchanged, or (C, 64, 64) uint8 pixels scaled to [-0.5, 0.5] and convolved; with or
+    without a leading batch dimension."""
+
+    def __init__(self, shape: tuple[int, ...], depth: int) -> None:
+        super().__init__()
+        self.ndim = len(shape)
+        self.conv = ConvEncoder(shape[0], depth) if self.ndim == 3 else None
+        self.out_size = self.conv.out_size if self.conv is not None else shape[0]
+
+    def forward(self, obs: Tensor) -> Tensor:
+        if self.conv is None:
+            return obs
+        batched = obs.reshape(-1, *obs.shape[obs.dim() - self.ndim :])
+        return self.conv(batched / 255.0 - 0.5).reshape(*obs.shape[: obs.dim() - self.ndim], -1)
+
+
+def _net(shape: tuple[int, ...], outputs: int, cfg: PPOConfig, gain: float) -> nn.Sequential:
+    encoder = Encoder(shape, cfg.cnn_depth)
+    return nn.Sequential(encoder, _mlp(encoder.out_size, outputs, cfg, gain))
 
 
 def transitions(rows: TensorDict, obs_key: str) -> TensorDict:
@@ -59,7 +83,7 @@ def transitions(rows: TensorDict, obs_key: str) -> TensorDict:
 
 
 class PPOAgent(Agent):
-    """Clipped PPO with GAE on state vectors; one-hot actions over the recipe's action table."""
+    """Clipped PPO with GAE on state vectors or pixels; one-hot actions over the recipe's action table."""
 
     sequence_shape = None  # it learns from its own rollouts, not from replayed slices
 
@@ -68,11 +92,11 @@ class PPOAgent(Agent):
             raise ValueError(f"PPO needs a one-hot discrete action spec, got {action_spec}")
         self.obs_key = observation_key(observation_spec)
         shape = tuple(observation_spec[self.obs_key].shape)
-        if len(shape) != 1:
-            raise ValueError(f"PPO takes state vectors; got observations of shape {shape} (use observation: state)")
+        if len(shape) not in (1, 3):
+            raise ValueError(f"PPO takes state vectors or (C, H, W) pixels; got observations of shape {shape}")
         self.cfg, self.device, self.rollout = cfg, torch.device(device), cfg.rollout
         self.num_actions = int(action_spec.shape[-1])
-        actor_net = TensorDictModule(_mlp(shape[0], self.num_actions, cfg, 0.01), ["observation"], ["logits"])
+        actor_net = TensorDictModule(_net(shape, self.num_actions, cfg, 0.01), ["observation"], ["logits"])
         self.actor = ProbabilisticActor(
             actor_net,
             in_keys=["logits"],
@@ -80,7 +104,7 @@ class PPOAgent(Agent):
             distribution_class=OneHotCategorical,
             return_log_prob=True,
         ).to(self.device)
-        self.critic = ValueOperator(_mlp(shape[0], 1, cfg, 1.0), in_keys=["observation"]).to(self.device)
+        self.critic = ValueOperator(_net(shape, 1, cfg, 1.0), in_keys=["observation"]).to(self.device)
         self.loss = ClipPPOLoss(
             self.actor,
             self.critic,
@@ -90,7 +114,8 @@ class PPOAgent(Agent):
             loss_critic_type="l2",
             normalize_advantage=True,
         )
-        self.advantage = GAE(gamma=cfg.discount, lmbda=cfg.gae_lambda, value_network=self.critic)
+        # No vmap over the critic: the convolutional encoder's channels-last layout is not supported inside it.
+        self.advantage = GAE(gamma=cfg.discount, lmbda=cfg.gae_lambda, value_network=self.critic, deactivate_vmap=True)
         self.optim = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr, eps=1e-5)
 
     def act(self, obs: Tensor, explore: bool = True) -> Tensor:
