@@ -106,9 +106,7 @@ def run(args: argparse.Namespace) -> int:
     )
     if curve is not None:
         print(f"learning curve: {curve}")
-    # An on-policy agent (its config has a rollout length) skips the random prefill: nothing to compare with.
-    on_policy = "rollout" in type(recipe.agent).model_fields
-    if not on_policy and (learned := learning_summary(run, recipe.train.prefill_episodes)):
+    if learned := learning_summary(run, summary["prefill_episodes"]):
         print(learned)
     print(f"run directory: {run_dir} (next: embody eval {run_dir}; embody analyze {run_dir} -o report)")
     return 0

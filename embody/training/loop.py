@@ -185,10 +185,15 @@ class _Run:
         """Whether learning has started (after the prefill, once a whole slice is stored)."""
         return self.counters["learn_start"] is not None
 
+    @property
+    def prefill_episodes(self) -> int:
+        """Random-policy episodes before the agent acts: none for an on-policy agent, which learns from its own
+        rollouts only."""
+        return 0 if self.agent.rollout else self.cfg.prefill_episodes
+
     def collect_episode(self) -> None:
         """One episode, each step's row into the replay as it happens; then evaluate and checkpoint if due."""
-        # An on-policy agent learns from its own rollouts only, so it skips the random prefill.
-        prefill = not self.agent.rollout and self.counters["episode"] < self.cfg.prefill_episodes
+        prefill = self.counters["episode"] < self.prefill_episodes
         self.current = Episode()
         # Each episode's env seed follows from its index, since env RNGs cannot be checkpointed in general: a
         # resumed run meets the same episodes as an uninterrupted one.
@@ -265,7 +270,12 @@ class _Run:
         self.logs.close()
         elapsed = time.time() - self.start_time  # this segment's
         steps = self.counters["env_step"] - self.start_step
-        summary = {**self.counters, "seconds": elapsed, "steps_per_second": steps / max(elapsed, 1e-9)}
+        summary = {
+            **self.counters,
+            "prefill_episodes": min(self.counters["episode"], self.prefill_episodes),
+            "seconds": elapsed,
+            "steps_per_second": steps / max(elapsed, 1e-9),
+        }
         if complete:
             self.run.done.write_text(json.dumps(summary, indent=2))
         if complete and self.agent.sequence_shape and not self.learning:
