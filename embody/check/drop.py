@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from embody.sim.compose import Composed, scene
-from embody.sim.contacts import ground_contacts, normal_forces
+from embody.sim.contacts import body_weight, ground_contacts, normal_forces
 
 
 @dataclass(frozen=True)
@@ -74,7 +74,7 @@ def drop(composed: Composed, height: float = 0.03, settle_s: float = 2.0) -> Dro
     data = mujoco.MjData(model)
     data.qpos[z] = height
     ground = model.geom(composed.terrain.ground).id
-    weight = float(model.body_subtreemass[0]) * -float(model.opt.gravity[2])
+    weight = body_weight(model)
     touchdown, rise, flights, depth, airborne = 0.0, 0.0, 0, 0.0, True
     for _ in range(round(settle_s / model.opt.timestep)):
         vz = float(data.qvel[z])
