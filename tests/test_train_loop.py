@@ -143,3 +143,22 @@ def test_updates_sample_the_episode_being_collected(tmp_path: Path, monkeypatch)
     fresh = sum(s - n < 10 for n, s in zip(newest, agent.steps_at_update, strict=True))
     assert fresh >= 10  # many updates saw one of the 10 steps just taken, in an episode that has not ended
     assert all(bool(b["is_first"][:, 0].all()) for b in agent.batches)
+
+
+def test_an_interrupt_inside_an_episode_s_bookkeeping_waits_for_it_to_end() -> None:
+    """Ctrl-C between an episode's metrics row and its counter would leave one more row than the checkpoint
+    counts; the loop holds the signal until both are written, then raises it."""
+    import os
+    import signal
+
+    import pytest
+
+    from embody.training.loop import _signals_deferred
+
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with _signals_deferred():
+            os.kill(os.getpid(), signal.SIGINT)
+            reached.append("after the signal")
+    assert reached == ["after the signal"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

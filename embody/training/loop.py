@@ -18,9 +18,12 @@ import csv
 import json
 import random
 import shutil
+import signal
 import sys
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -127,6 +130,24 @@ def _seed(cfg: TrainConfig) -> None:
     random.seed(cfg.seed)
     np.random.seed(cfg.seed)
     torch.manual_seed(cfg.seed)
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM (both interrupt a run) until the block ends, then raise them again."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    kinds = (signal.SIGINT, signal.SIGTERM)
+    previous = {k: signal.signal(k, lambda signum, frame: caught.append(signum)) for k in kinds}
+    try:
+        yield
+    finally:
+        for kind, handler in previous.items():
+            signal.signal(kind, handler)
+        for signum in caught:
+            signal.raise_signal(signum)  # now to the restored handler, whatever it is
 
 
 class _Run:
@@ -240,10 +261,11 @@ class _Run:
         self.counters["updates"] += 1
 
     def _end_episode(self) -> None:
-        ep, self.current = self.current, None
-        assert ep is not None
-        self.logs.episode(ep, self.counters["env_step"], self.counters["episode"])
-        self.counters["episode"] += 1
+        with _signals_deferred():  # an episode's metrics row and its counter change together
+            ep, self.current = self.current, None
+            assert ep is not None
+            self.logs.episode(ep, self.counters["env_step"], self.counters["episode"])
+            self.counters["episode"] += 1
         self.pbar.set_postfix(ret=f"{ep.total_return:.1f}", ep=self.counters["episode"], refresh=False)
 
     def _evaluate(self) -> None:
