@@ -4,13 +4,16 @@ For each seed, one `embody sweep` of presets/state/passive_walk.yaml and torque_
 job per core), then `embody eval` on level ground and the paper's slopes, then `embody analyze` over every run
 into docs/results/walking/ (the paper's figures: learning-curve bands, UMAP limit cycles, frame strips, joint
 angles against human data, slopes, energy). docs/results/walking.md gets the table: one row per seed, mean ± sd
-per body, and the issue's bars. The running presets follow with their own seeds. Nothing but the budget, the
-seed and the output folder is passed to `embody run`: what trains is what the presets say.
+per body, and the issue's bars. The running presets follow with their own seeds, then the decoupled ablations
+(presets/state/ablations/ and the SEA-hip recipe of plugins/embody-sea, which must be installed:
+`pip install -e plugins/embody-sea`), compared with the paper's two bodies in two sentences written from the
+numbers. Nothing but the budget, the seed and the output folder is passed to `embody run`: what trains is what
+the presets say.
 
 Rerunning the same command resumes: finished runs are skipped, an interrupted one resumes from its checkpoint,
 and the page is rewritten after every seed, so partial results are there as soon as a seed finishes.
 
-    python benchmarks/walk_from_state.py [--seeds 0 1 2] [--running-seeds 0] [--steps 100000] [--jobs 2]
+    python benchmarks/walk_from_state.py [--seeds 0 1 2] [--running-seeds 0] [--ablation-seeds 0] [--jobs 2]
 """
 
 from __future__ import annotations
@@ -22,7 +25,8 @@ import time
 from pathlib import Path
 
 from embody.analysis.gait import LABEL_RULE
-from embody.analysis.results import SeedRow, comparison_bars, seed_row, seed_table
+from embody.analysis.results import SeedRow, ablation_conclusion, comparison_bars, seed_row, seed_table
+from embody.registry import registry
 from embody.rundir import RunDir
 from embody.sweep.benchmark import (
     EVAL_EPISODES,
@@ -37,7 +41,23 @@ from embody.sweep.benchmark import (
 ROOT = Path(__file__).resolve().parents[1]
 WALK_PRESETS = {"passive": "presets/state/passive_walk.yaml", "torque": "presets/state/torque_walk.yaml"}
 RUN_PRESETS = {"passive": "presets/state/passive_run.yaml", "torque": "presets/state/torque_run.yaml"}
+# Springs against back-drivability: each drops one of the passive model's two properties (or changes the hip's).
+SPRINGS_ONLY, BACKDRIVABLE_ONLY = "springs, servo hip", "back-drivable, no springs"
+ABLATION_PRESETS = {
+    SPRINGS_ONLY: "presets/state/ablations/springs_servo_hip.yaml",
+    BACKDRIVABLE_ONLY: "presets/state/ablations/backdrivable_no_springs.yaml",
+    "no ankle/foot springs": "presets/state/ablations/passive_no_joint_springs.yaml",
+    "SEA hip": "plugins/embody-sea/recipes/passive_sea_hip_state.yaml",
+}
 PAPER_KJ = {"walk": (17.0, 63.6), "run": (16.5, 154.9)}  # passive, torque: the paper's energy per 25 s
+
+
+SECTIONS = {"walk": WALK_PRESETS, "run": RUN_PRESETS, "ablation": ABLATION_PRESETS}
+
+
+def _has_type(name: str) -> bool:
+    """Whether an installed plugin (or the core) registers the component type ``name``."""
+    return any(c.name == name for c in registry().all())
 
 
 def _command(args: argparse.Namespace, presets: dict[str, str], seed: int) -> list[str]:
@@ -49,7 +69,9 @@ def _run(args: argparse.Namespace, preset: str, seed: int) -> RunDir:
     return preset_run(args.out, ROOT / preset, seed, args.set)
 
 
-def write_page(args: argparse.Namespace, walk: list[SeedRow], run: list[SeedRow], wall_min: float) -> Path:
+def write_page(
+    args: argparse.Namespace, walk: list[SeedRow], run: list[SeedRow], ablations: list[SeedRow], wall_min: float
+) -> Path:
     page = args.results / "walking.md"
     lines = [
         "# Walking and running from state: the paper's comparison on a 2-core CPU",
@@ -74,6 +96,12 @@ def write_page(args: argparse.Namespace, walk: list[SeedRow], run: list[SeedRow]
         "",
         f"The paper: {PAPER_KJ['run'][0]} ± 2.8 (passive) against {PAPER_KJ['run'][1]} ± 6.5 kJ (torque).",
         "",
+        "## Springs against back-drivability: the decoupled ablations (1.5 m/s)",
+        "",
+        seed_table(ablations) if ablations else "No ablation seed has finished yet.",
+        "",
+        ablation_conclusion(walk, ablations, springs_only=SPRINGS_ONLY, backdrivable_only=BACKDRIVABLE_ONLY),
+        "",
         "## Figures",
         "",
         "`embody analyze` over every finished run: [the report](walking/report.md) — learning curves as mean ± sd "
@@ -90,6 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="walking seeds")
     parser.add_argument("--running-seeds", type=int, nargs="*", default=[0], help="running seeds")
+    parser.add_argument("--ablation-seeds", type=int, nargs="*", default=[0], help="seeds of the ablation grid")
     parser.add_argument("--steps", type=int, default=100_000, help="env steps per run")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs at once")
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "walk_from_state")
@@ -97,32 +126,34 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--set", action="append", default=[], help="a recipe override for every run (tests only)")
     parser.add_argument("--dry-run", action="store_true", help="print the sweep commands and stop")
     args = parser.parse_args(argv)
-    plan = [(WALK_PRESETS, s) for s in args.seeds] + [(RUN_PRESETS, s) for s in args.running_seeds]
+    plan = [
+        *[("walk", s) for s in args.seeds],
+        *[("run", s) for s in args.running_seeds],
+        *[("ablation", s) for s in args.ablation_seeds],
+    ]
     if args.dry_run:
-        for presets, seed in plan:
-            print(" ".join(_command(args, presets, seed)))
+        for section, seed in plan:
+            print(" ".join(_command(args, SECTIONS[section], seed)))
         return 0
+    if args.ablation_seeds and not _has_type("series_elastic"):
+        parser.error("the ablation grid's SEA-hip recipe needs the plugin: pip install -e plugins/embody-sea")
     args.out.mkdir(parents=True, exist_ok=True)
     args.results.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    walk: list[SeedRow] = []
-    running: list[SeedRow] = []
-    for presets, seed in plan:
+    rows: dict[str, list[SeedRow]] = {section: [] for section in SECTIONS}
+    for section, seed in plan:
+        presets = SECTIONS[section]
         cmd = _command(args, presets, seed)
         print("$", " ".join(cmd), flush=True)
         subprocess.run(cmd, cwd=ROOT, check=True, env=benchmark_env())
         for body, preset in presets.items():
             run = _run(args, preset, seed)
             evaluate_once(run, ROOT)
-            (walk if presets is WALK_PRESETS else running).append(seed_row(run, body, seed))
-        runs = [_run(args, v, s) for p, s in plan for v in p.values()]
+            rows[section].append(seed_row(run, body, seed))
+            rows[section].sort(key=lambda r: (list(SECTIONS[section]).index(r.body), r.seed))
+        runs = [_run(args, v, s) for sec, s in plan for v in SECTIONS[sec].values()]
         analyze([r for r in runs if r.done.exists() and r.eval_summary.exists()], args.results / "walking", ROOT)
-        page = write_page(
-            args,
-            sorted(walk, key=lambda r: (r.body, r.seed)),
-            sorted(running, key=lambda r: (r.body, r.seed)),
-            (time.perf_counter() - start) / 60,
-        )
+        page = write_page(args, rows["walk"], rows["run"], rows["ablation"], (time.perf_counter() - start) / 60)
         print(page.read_text(), flush=True)
     print(f"benchmark wall time: {(time.perf_counter() - start) / 60:.0f} min")
     return 0

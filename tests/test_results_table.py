@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from embody.analysis.results import BARS, SeedRow, comparison_bars, seed_table
+from embody.analysis.results import BARS, SeedRow, ablation_conclusion, comparison_bars, seed_table
 
 WALKING = {
     **BARS,
@@ -48,3 +48,16 @@ def test_the_bars_fail_where_the_paper_s_comparison_would() -> None:
     assert "torque: 0 of 1 seeds walk" in equal[1] and "MISS" in equal[1]
     assert equal[-1].startswith("- energy ratio passive / torque of the seed means: 1.00") and "MISS" in equal[-1]
     assert "MISS" in comparison_bars([row("passive", 0, grf_median=3.0)])[1]
+
+
+def test_the_ablation_conclusion_is_computed_from_the_seed_means_and_names_the_gaits() -> None:
+    walk = [row("passive", 0, energy_kj=20.0), row("passive", 1, energy_kj=10.0), row("torque", 0, energy_kj=55.0)]
+    grid = [row("servo hip", 0, energy_kj=25.0), row("no springs", 0, energy_kj=45.0, label="hop")]
+    text = ablation_conclusion(walk, grid, springs_only="servo hip", backdrivable_only="no springs")
+    assert text.count(". ") == 1 and text.endswith(".")  # two sentences
+    assert "(servo hip) spends 25.0 kJ" in text and "15.0 kJ (0.30, walk) for the passive model" in text
+    # gap 40 kJ: back-drivability gives back 10 of it (25 %), the springs 30 (75 %)
+    assert "brings back 25 % and losing the springs 75 %" in text and "so on these seeds the springs carry" in text
+    assert "but no springs did not walk" in text
+    waiting = ablation_conclusion(walk, grid[:1], springs_only="servo hip", backdrivable_only="no springs")
+    assert waiting == "The grid's conclusion waits for: no springs."

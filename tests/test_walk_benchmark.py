@@ -21,6 +21,7 @@ SMALL = [
     "--seeds",
     "0",
     "--running-seeds",
+    "--ablation-seeds",
     "--set",
     "train.train_ratio=8",
     "--set",
@@ -41,7 +42,8 @@ SMALL = [
 
 
 def test_the_benchmark_passes_no_agent_or_train_override() -> None:
-    """Three walking seeds and one running seed, each one sweep of both bodies with the budget and nothing else."""
+    """Three walking seeds and one running seed, each one sweep of both bodies, then one sweep of the ablation
+    grid's state twins (the SEA-hip plugin recipe among them), each with the budget and nothing else."""
     proc = subprocess.run(
         [sys.executable, "benchmarks/walk_from_state.py", "--dry-run", "--jobs", "2"],
         cwd=ROOT,
@@ -51,10 +53,13 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
         check=True,
     )
     commands = [line.split() for line in proc.stdout.splitlines()]
-    assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == ["0", "1", "2", "0"]
-    assert [cmd[cmd.index("sweep") + 1].split("/")[-1] for cmd in commands] == ["passive_walk.yaml"] * 3 + [
-        "passive_run.yaml"
+    assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == ["0", "1", "2", "0", "0"]
+    recipes = [[a for a in cmd if a.endswith(".yaml")] for cmd in commands]
+    assert recipes[:4] == [["presets/state/passive_walk.yaml", "presets/state/torque_walk.yaml"]] * 3 + [
+        ["presets/state/passive_run.yaml", "presets/state/torque_run.yaml"]
     ]
+    twins = {f"presets/state/ablations/{p.name}" for p in (ROOT / "presets" / "ablations").glob("*.yaml")}
+    assert set(recipes[4]) == twins | {"plugins/embody-sea/recipes/passive_sea_hip_state.yaml"}
     for cmd in commands:
         assert [a for a in cmd if a.startswith("--")] == ["--seeds", "--steps", "--jobs", "--out"], cmd
         assert cmd[cmd.index("--steps") + 1] == "100000"

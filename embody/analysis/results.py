@@ -137,3 +137,51 @@ def comparison_bars(rows: list[SeedRow]) -> list[str]:
             f"the paper 17.0 / 63.6 = 0.27): {'pass' if ok else 'MISS'}"
         )
     return out
+
+
+def _mean_of(rows: list[SeedRow], body: str) -> tuple[float, float, str] | None:
+    """Seed means of energy and cost of transport, and the commonest gait label, of one body's rows."""
+    mine = [r for r in rows if r.body == body]
+    if not mine:
+        return None
+    labels = [r.label for r in mine]
+    energy = float(np.mean([r.values["energy_kj"] for r in mine]))
+    cot = float(np.mean([r.values["cot"] for r in mine]))
+    return energy, cot, max(set(labels), key=labels.count)
+
+
+def ablation_conclusion(
+    walk: list[SeedRow], ablations: list[SeedRow], springs_only: str, backdrivable_only: str
+) -> str:
+    """Two sentences, from the seed means, on springs against back-drivability: how much of the energy gap
+    between the torque and the passive model each ablation gives back, with every gait label named."""
+    means = {
+        "passive": _mean_of(walk, "passive"),
+        "torque": _mean_of(walk, "torque"),
+        springs_only: _mean_of(ablations, springs_only),
+        backdrivable_only: _mean_of(ablations, backdrivable_only),
+    }
+    missing = [k for k, v in means.items() if v is None]
+    if missing:
+        return "The grid's conclusion waits for: " + ", ".join(missing) + "."
+    (ep, cp, lp), (et, ct, lt) = means["passive"], means["torque"]
+    (es, cs, ls), (eb, cb, lb) = means[springs_only], means[backdrivable_only]
+    first = (
+        f"Keeping the springs but losing the hip's back-drivability ({springs_only}) spends {es:.1f} kJ per "
+        f"episode (cost of transport {cs:.2f}, {ls}), and keeping back-drivability but losing the springs "
+        f"({backdrivable_only}) {eb:.1f} kJ ({cb:.2f}, {lb}), against {ep:.1f} kJ ({cp:.2f}, {lp}) for the "
+        f"passive model, which has both, and {et:.1f} kJ ({ct:.2f}, {lt}) for the torque model, which has neither."
+    )
+    gap = et - ep
+    share = {"back-drivability": (es - ep) / gap, "the springs": (eb - ep) / gap}
+    larger = max(share, key=lambda k: share[k])
+    not_walking = [k for k, v in means.items() if v[2] not in (WALK, RUN)]
+    caveat = (
+        f"; but {', '.join(not_walking)} did not walk, so those energies are not walking figures" if not_walking else ""
+    )
+    second = (
+        f"Of the torque model's extra {gap:.1f} kJ, losing back-drivability brings back "
+        f"{100 * share['back-drivability']:.0f} % and losing the springs {100 * share['the springs']:.0f} %, "
+        f"so on these seeds {larger} carry more of the passive model's saving{caveat}."
+    )
+    return first + " " + second
