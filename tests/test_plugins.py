@@ -6,6 +6,7 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import PRESETS, ROOT
 
@@ -74,3 +75,41 @@ def test_builtins_register_through_the_hooks() -> None:
     assert reg.names("actuator") == ["pneumatic_spring", "quasi_direct_drive", "servo"]
     with pytest.raises(registry.UnknownComponent, match="did you mean 'servo'"):
         reg.get("actuator", "servoo")
+
+
+def test_the_impact_penalty_plugin_charges_a_landing_by_its_ground_force(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """plugins/embody-impact-penalty on the real model: the passive robot dropped 10 cm is charged, per control
+    step, the gait record's own peak 10 ms vGRF above the threshold, and nothing once it stands."""
+    import mujoco
+
+    from embody.sim.simulation import Simulation
+
+    _dist(tmp_path, "embody-impact-penalty", "embody_impact_penalty")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.syspath_prepend(str(ROOT / "plugins" / "embody-impact-penalty" / "src"))
+    for cached in (registry.registry, recipe.recipe_model):
+        cached.cache_clear()
+    try:
+        loaded = recipe.load(
+            ROOT / "plugins" / "embody-impact-penalty" / "recipes" / "passive_walk_impact_state.yaml",
+            ["control.reset_noise=0"],
+        )
+        sim = Simulation(loaded)
+        sim.reset()
+        sim.data.qpos[sim.model.joint(sim.parts.root_z).qposadr[0]] += 0.10
+        mujoco.mj_forward(sim.model, sim.data)
+        steps = [sim.step(1) for _ in range(40)]  # one action held: it lands and stands within 2 s
+    finally:
+        for cached in (registry.registry, recipe.recipe_model):
+            cached.cache_clear()
+        sys.modules.pop("embody_impact_penalty", None)
+    peaks = np.array([s.diagnostics["grf"][2] for s in steps])
+    terms = np.array([s.terms["impact_penalty"] for s in steps])
+    np.testing.assert_allclose(terms, -np.maximum(0.0, peaks - 2.0))
+    assert peaks.max() > 3.0 and terms.min() < -1.0  # the landing is charged
+    assert np.all(terms[-10:] == 0.0) and np.allclose(peaks[-10:], 1.0, atol=0.2)  # standing is not
+    reward = [s.reward for s in steps]
+    rv_rh = [sum(w * s.terms[t] for t, w in (("forward_velocity", 1 / 1.3), ("pelvis_height", 1.0))) for s in steps]
+    np.testing.assert_allclose(np.array(reward) - np.array(rv_rh), 0.1 * terms, atol=1e-9)

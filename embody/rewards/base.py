@@ -12,13 +12,17 @@ class StepState:
 
     x and xdot are along the world horizontal; xdot is the step's mean velocity (Δx / control dt), and z is the
     pelvis height above the ground directly below it, so the same threshold works on a slope. work is the
-    actuators' Σ|P|·dt over the step [J], for energy-aware terms.
+    actuators' Σ|P|·dt over the step [J], for energy-aware terms; peak_grf the step's largest 10 ms moving
+    average of the vertical ground force on the body [body weights] and flight the share of its substeps with no
+    foot loaded, for gait-aware terms (the same figures the gait record keeps).
     """
 
     x: float
     z: float
     xdot: float
     work: float = 0.0
+    peak_grf: float = 0.0
+    flight: float = 0.0
 
 
 class RewardTerm(Protocol):

@@ -158,7 +158,15 @@ class Simulation:
         self._check_physics()
         x = float(d.qpos[self._x])
         height = float(d.xpos[self._root, 2]) - self.composed.terrain.height(x)
-        state = StepState(x=x, z=height, xdot=(x - x0) / self.control_dt, work=float(work_abs.sum()))
+        gait = self._gait()
+        state = StepState(
+            x=x,
+            z=height,
+            xdot=(x - x0) / self.control_dt,
+            work=float(work_abs.sum()),
+            peak_grf=float(gait["grf"][2]),
+            flight=float(gait["flight"][0]),
+        )
         reward, terms = weighted_sum(self.composed.rewards, state)
         control = self.recipe.control
         diagnostics = {
@@ -169,7 +177,7 @@ class Simulation:
             "work_pos": work_pos,
             "damping_work": damped.sum(0) * dt,  # [J] dissipated this step: joint and piston dampers, wires
             "contacts": self._contacts(),
-            **self._gait(),
+            **gait,
         }
         return Step(
             observation=self._observe(),
