@@ -19,8 +19,11 @@ and the page is rewritten after every seed, so partial results are there as soon
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -49,6 +52,7 @@ ABLATION_PRESETS = {
     "no ankle/foot springs": "presets/state/ablations/passive_no_joint_springs.yaml",
     "SEA hip": "plugins/embody-sea/recipes/passive_sea_hip_state.yaml",
 }
+WALL_BAR_MIN = 240  # the walking seeds' sweeps on the 2-core machine
 PAPER_KJ = {"walk": (17.0, 63.6), "run": (16.5, 154.9)}  # passive, torque: the paper's energy per 25 s
 
 
@@ -69,16 +73,36 @@ def _run(args: argparse.Namespace, preset: str, seed: int) -> RunDir:
     return preset_run(args.out, ROOT / preset, seed, args.set)
 
 
+def _walls(out: Path) -> dict[str, float]:
+    """Minutes spent on each sweep (section:seed), summed over every invocation: a resumed benchmark's wall time."""
+    path = out / "wall_minutes.json"
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def _wall_line(walls: dict[str, float], seeds: list[int]) -> str:
+    walking = [walls.get(f"walk:{s}", 0.0) for s in seeds]
+    total = sum(walls.values())
+    per_seed = ", ".join(f"seed {s} {m:.0f} min" for s, m in zip(seeds, walking, strict=True))
+    done = "" if len(seeds) >= 3 else " so far"
+    verdict = "pass" if sum(walking) <= WALL_BAR_MIN else "MISS"
+    return (
+        f"Benchmark wall time, summed over every invocation: {total:.0f} min in all; the walking seeds "
+        f"({per_seed}) {sum(walking):.0f} min{done} (bar {WALL_BAR_MIN // 60} h for 3 seeds: {verdict})."
+    )
+
+
 def write_page(
-    args: argparse.Namespace, walk: list[SeedRow], run: list[SeedRow], ablations: list[SeedRow], wall_min: float
+    args: argparse.Namespace, walk: list[SeedRow], run: list[SeedRow], ablations: list[SeedRow], walls: dict[str, float]
 ) -> Path:
     page = args.results / "walking.md"
     lines = [
         "# Walking and running from state: the paper's comparison on a 2-core CPU",
         "",
         f"Written by `python benchmarks/walk_from_state.py` ({args.steps:,} env steps per run, the shipped "
-        f"presets/state/ with no override, {cpu_name()}, {os.cpu_count()} cores; benchmark wall time "
-        f"{wall_min:.0f} min so far). Greedy evaluation on level ground, {EVAL_EPISODES} episodes per seed.",
+        f"presets/state/ with no override, {cpu_name()}, {os.cpu_count()} cores, {args.jobs} runs at once). "
+        f"Greedy evaluation on level ground, {EVAL_EPISODES} episodes per seed.",
+        "",
+        _wall_line(walls, args.seeds),
         "",
         f"Gait labels ({LABEL_RULE}). A hop or a shuffle is not a walking result, whatever its return.",
         "",
@@ -139,23 +163,30 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("the ablation grid's SEA-hip recipe needs the plugin: pip install -e plugins/embody-sea")
     args.out.mkdir(parents=True, exist_ok=True)
     args.results.mkdir(parents=True, exist_ok=True)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))  # so that `finally` records the minutes
     start = time.perf_counter()
+    walls = _walls(args.out)
     rows: dict[str, list[SeedRow]] = {section: [] for section in SECTIONS}
     for section, seed in plan:
-        presets = SECTIONS[section]
+        presets, began = SECTIONS[section], time.perf_counter()
         cmd = _command(args, presets, seed)
         print("$", " ".join(cmd), flush=True)
-        subprocess.run(cmd, cwd=ROOT, check=True, env=benchmark_env())
-        for body, preset in presets.items():
-            run = _run(args, preset, seed)
-            evaluate_once(run, ROOT)
-            rows[section].append(seed_row(run, body, seed))
-            rows[section].sort(key=lambda r: (list(SECTIONS[section]).index(r.body), r.seed))
+        try:
+            subprocess.run(cmd, cwd=ROOT, check=True, env=benchmark_env())
+            for body, preset in presets.items():
+                run = _run(args, preset, seed)
+                evaluate_once(run, ROOT)
+                rows[section].append(seed_row(run, body, seed))
+                rows[section].sort(key=lambda r: (list(SECTIONS[section]).index(r.body), r.seed))
+        finally:  # an interrupted sweep's minutes count too: the next invocation resumes it
+            walls[f"{section}:{seed}"] = walls.get(f"{section}:{seed}", 0.0) + (time.perf_counter() - began) / 60
+            (args.out / "wall_minutes.json").write_text(json.dumps(walls, indent=1))
         runs = [_run(args, v, s) for sec, s in plan for v in SECTIONS[sec].values()]
         analyze([r for r in runs if r.done.exists() and r.eval_summary.exists()], args.results / "walking", ROOT)
-        page = write_page(args, rows["walk"], rows["run"], rows["ablation"], (time.perf_counter() - start) / 60)
+        page = write_page(args, rows["walk"], rows["run"], rows["ablation"], walls)
         print(page.read_text(), flush=True)
-    print(f"benchmark wall time: {(time.perf_counter() - start) / 60:.0f} min")
+    print(f"benchmark wall time: {(time.perf_counter() - start) / 60:.0f} min this invocation")
+    print(_wall_line(walls, args.seeds))
     return 0
 
 

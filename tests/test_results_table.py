@@ -17,6 +17,7 @@ WALKING = {
     "flight": 0.0,
     "grf_median": 1.3,
     "grf_p99": 2.0,
+    "multiplier": 0.5,
     "train_min": 90.0,
 }
 

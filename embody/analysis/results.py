@@ -65,6 +65,7 @@ def seed_row(run: RunDir, body: str, seed: int) -> SeedRow:
         "flight": float(np.mean([g.flight for g in gaits])),
         "grf_median": float(np.nanmedian([g.peak_grf_median for g in gaits])),
         "grf_p99": float(np.nanmax([g.peak_grf_p99 for g in gaits])),
+        "multiplier": mean("stability_max_multiplier"),
         "train_min": float(done.get("train_seconds", float("nan"))) / 60,
     }
     return SeedRow(body, seed, values, max(set(labels), key=labels.count))
@@ -83,6 +84,7 @@ COLUMNS = [
     ("flight", "flight", ".2f"),
     ("grf_median", "peak vGRF per stride, median (BW)", ".2f"),
     ("grf_p99", "p99 (BW)", ".2f"),
+    ("multiplier", "max \\|Floquet multiplier\\|", ".2f"),
     ("train_min", "training (min)", ".0f"),
 ]
 
