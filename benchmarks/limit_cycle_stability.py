@@ -1,4 +1,4 @@
-"""Limit-cycle stability of evaluated gaits: the Floquet multipliers of the right-foot touchdown return map and
+"""Limit-cycle stability of evaluated gaits: the Floquet multipliers of the touchdown return map and
 the cost of transport, from each run's level-ground eval episodes (`embody eval` writes them).
 
 Prints, per run, one line per episode and one for all its episodes pooled (sections, dimension fitted, max

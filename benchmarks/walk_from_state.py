@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 from embody.analysis.gait import LABEL_RULE
+from embody.analysis.joint_speeds import joint_speed_table
 from embody.analysis.results import SeedRow, ablation_conclusion, comparison_bars, seed_row, seed_table
 from embody.registry import registry
 from embody.rundir import RunDir
@@ -53,7 +54,8 @@ ABLATION_PRESETS = {
     "SEA hip": "plugins/embody-sea/recipes/passive_sea_hip_state.yaml",
 }
 WALL_BAR_MIN = 240  # the walking seeds' sweeps on the 2-core machine
-PAPER_KJ = {"walk": (17.0, 63.6), "run": (16.5, 154.9)}  # passive, torque: the paper's energy per 25 s
+# The paper's energy per 25 s, mean ± sd over its trials: passive, then torque
+PAPER_KJ = {"walk": "17.0 ± 4.7 (passive) against 63.6 ± 20.0 kJ", "run": "16.5 ± 2.8 (passive) against 154.9 ± 6.5 kJ"}
 
 
 SECTIONS = {"walk": WALK_PRESETS, "run": RUN_PRESETS, "ablation": ABLATION_PRESETS}
@@ -71,6 +73,14 @@ def _command(args: argparse.Namespace, presets: dict[str, str], seed: int) -> li
 
 def _run(args: argparse.Namespace, preset: str, seed: int) -> RunDir:
     return preset_run(args.out, ROOT / preset, seed, args.set)
+
+
+def _stop(*_: object) -> None:
+    """On SIGTERM: pass it to the sweep and its runs (each saves a checkpoint), then exit through `finally`, which
+    records the minutes; subprocess.run would otherwise SIGKILL the sweep alone and leave its runs going."""
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    os.killpg(0, signal.SIGTERM)
+    sys.exit(143)
 
 
 def _walls(out: Path) -> dict[str, float]:
@@ -91,8 +101,35 @@ def _wall_line(walls: dict[str, float], seeds: list[int]) -> str:
     )
 
 
+def _why(args: argparse.Namespace, walk: list[SeedRow]) -> list[str]:
+    """For each walking body's first finished seed: its joint speeds against the servos' viscous limits
+    (`embody analyze --joint-speeds`) and where its energy went (actuators, joint dampers, wire dampers)."""
+    lines = []
+    for body, preset in WALK_PRESETS.items():
+        mine = [r for r in walk if r.body == body]
+        if not mine:
+            continue
+        row, run = mine[0], _run(args, preset, mine[0].seed)
+        v = row.values
+        lines += [
+            f"**{body}, seed {row.seed}** ({row.label}; flight {v['flight']:.2f}, peak vGRF per stride median "
+            f"{v['grf_median']:.1f} BW). Per episode the actuators did {v['energy_kj']:.1f} kJ of Σ|F·v|dt; "
+            f"the joint dampers (servo viscosity, springs' and cylinders' dampers) dissipated "
+            f"{v['damped_joint_kj']:.1f} kJ and the wire dampers {v['damped_wire_kj']:.1f} kJ.",
+            "",
+            joint_speed_table(run.path).replace(str(run.path), f"`{run.path.relative_to(args.out)}`"),
+            "",
+        ]
+    return lines or ["No walking seed has finished yet."]
+
+
 def write_page(
-    args: argparse.Namespace, walk: list[SeedRow], run: list[SeedRow], ablations: list[SeedRow], walls: dict[str, float]
+    args: argparse.Namespace,
+    walk: list[SeedRow],
+    run: list[SeedRow],
+    ablations: list[SeedRow],
+    walls: dict[str, float],
+    why: list[str],
 ) -> Path:
     page = args.results / "walking.md"
     lines = [
@@ -112,13 +149,17 @@ def write_page(
         "",
         *comparison_bars(walk),
         "",
-        f"The paper: {PAPER_KJ['walk'][0]} ± 2.2 (passive) against {PAPER_KJ['walk'][1]} ± 4.1 kJ (torque) per 25 s.",
+        f"The paper: {PAPER_KJ['walk']} (torque) per 25 s.",
         "",
         "## Running (2.5 m/s)",
         "",
         seed_table(run) if run else "No running seed has finished yet.",
         "",
-        f"The paper: {PAPER_KJ['run'][0]} ± 2.8 (passive) against {PAPER_KJ['run'][1]} ± 6.5 kJ (torque).",
+        f"The paper: {PAPER_KJ['run']} (torque).",
+        "",
+        "## Why the gaits are what they are: joint speeds and dissipation",
+        "",
+        *why,
         "",
         "## Springs against back-drivability: the decoupled ablations (1.5 m/s)",
         "",
@@ -163,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("the ablation grid's SEA-hip recipe needs the plugin: pip install -e plugins/embody-sea")
     args.out.mkdir(parents=True, exist_ok=True)
     args.results.mkdir(parents=True, exist_ok=True)
-    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))  # so that `finally` records the minutes
+    signal.signal(signal.SIGTERM, _stop)
     start = time.perf_counter()
     walls = _walls(args.out)
     rows: dict[str, list[SeedRow]] = {section: [] for section in SECTIONS}
@@ -183,7 +224,8 @@ def main(argv: list[str] | None = None) -> int:
             (args.out / "wall_minutes.json").write_text(json.dumps(walls, indent=1))
         runs = [_run(args, v, s) for sec, s in plan for v in SECTIONS[sec].values()]
         analyze([r for r in runs if r.done.exists() and r.eval_summary.exists()], args.results / "walking", ROOT)
-        page = write_page(args, rows["walk"], rows["run"], rows["ablation"], walls)
+        why = _why(args, rows["walk"])
+        page = write_page(args, rows["walk"], rows["run"], rows["ablation"], walls, why)
         print(page.read_text(), flush=True)
     print(f"benchmark wall time: {(time.perf_counter() - start) / 60:.0f} min this invocation")
     print(_wall_line(walls, args.seeds))

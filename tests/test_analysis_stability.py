@@ -18,6 +18,7 @@ from embody.analysis.stability import (
     episode_sections,
     gait_state,
     return_map,
+    section_foot,
     touchdown_sections,
 )
 
@@ -138,7 +139,7 @@ def test_an_open_loop_passive_gait_has_finite_multipliers_and_a_sane_fixed_point
         sim.close()
     episode = {k: np.stack([s[k] for s in steps]) for k in ("joint_angles", "root", "foot_load")}
     sections = episode_sections(episode, sim.control_dt)
-    assert len(sections) == len(foot_strikes(episode["foot_load"][:, 0] > 0)) >= 8
+    assert len(sections) == len(foot_strikes(episode["foot_load"][:, section_foot(episode["foot_load"])] > 0)) >= 8
     found = return_map([sections])
     assert 1 <= found.dimension <= found.sections // 2 and np.isfinite(found.multipliers).all()
     height, speed, angles = found.fixed_point[0], found.fixed_point[1], found.fixed_point[2 : 2 + n_joints]
@@ -171,3 +172,19 @@ def test_the_benchmark_prints_each_episode_and_the_pooled_multipliers(tmp_path: 
     assert (sections, dim, stable, cot) == ("106", "1", "yes", "4.086")  # 60 kJ / (40 kg · 9.81 · 37.425 m)
     assert float(largest) == pytest.approx(0.5, abs=0.15)
     assert lines[5].startswith("  multipliers (all): +0.")
+
+
+def test_a_gait_that_hops_on_the_left_foot_is_sectioned_at_its_touchdowns() -> None:
+    """The section foot is the one that strikes more: a left-foot hop (the torque model's learned gait) still
+    has a return map, and a walk keeps the right foot."""
+    steps = np.arange(200)
+    hop = np.zeros((200, 2))
+    hop[:, 1] = (steps % 10) < 4  # the left foot lands every 10 steps; the right never does
+    assert section_foot(hop) == 1
+    assert section_foot(np.stack([hop[:, 1], hop[:, 1]], axis=1)) == 0  # a tie: the right
+    rng = np.random.default_rng(0)
+    angles = np.sin(2 * np.pi * steps / 10)[:, None] * np.ones(8) + 0.01 * rng.standard_normal((200, 8))
+    root = np.stack([0.05 * steps, 0.8 + 0.01 * rng.standard_normal(200), np.full(200, 1.0)], axis=1)
+    episode = {"joint_angles": angles, "root": root, "foot_load": hop}
+    assert len(episode_sections(episode, 0.05)) == len(foot_strikes(hop[:, 1] > 0)) == 19
+    assert len(episode_sections(episode, 0.05, foot=0)) == 0

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -95,6 +96,12 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
         assert rows[body][3] == f"{np.mean([float(r['distance']) for r in level]):.1f}"
         assert rows[body][1] in {"walk", "run", "hop", "shuffle", "stand", "fall"}
     assert "| **passive** | mean ± sd of 1 |" in page and "energy ratio passive / torque" in page
+    # each body's joint speeds against its servos' limits (the torque model's have one), and its dissipation
+    why = page.split("## Why the gaits are what they are")[1].split("\n## ")[0]
+    assert why.count("| side | joint |") == 2 and why.count("dissipated") == 2
+    passive, torque = why.split("**torque")
+    hip_limit = re.compile(r"\| r \| hip \|.*\| \d+\.\d+, \d+\.\d+ \|")  # τ/c of a servo hip
+    assert "`torque_walk_state/seed0`" in torque and hip_limit.search(torque) and not hip_limit.search(passive)
     assert (results / "walking" / "report.md").exists()  # embody analyze ran on both
     # Rerunning resumes: both runs are finished, so the sweep skips them and the page is written again.
     again = _small_benchmark(runs, results)

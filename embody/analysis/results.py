@@ -57,6 +57,8 @@ def seed_row(run: RunDir, body: str, seed: int) -> SeedRow:
         "upright": float(np.mean([g.upright for g in gaits])),
         "energy_kj": mean("energy_kj"),
         "positive_work_kj": mean("positive_work_kj"),
+        "damped_joint_kj": mean("damped_joint_kj"),
+        "damped_wire_kj": mean("damped_wire_kj"),
         "cot": mean("cot"),
         "strikes_r": float(np.mean([g.strikes_r for g in gaits])),
         "strikes_l": float(np.mean([g.strikes_l for g in gaits])),

@@ -1,5 +1,5 @@
-"""Stability of a gait's limit cycle: a Poincaré section at each touchdown of one foot, the return map's Floquet
-multipliers from a least-squares linearisation, and the cost of transport.
+"""Stability of a gait's limit cycle: a Poincaré section at each touchdown of one foot (the one that strikes
+more), the return map's Floquet multipliers from a least-squares linearisation, and the cost of transport.
 
 A limit cycle is stable when every multiplier of its return map lies inside the unit circle: a perturbed stride
 returns to the cycle, shrinking by |multiplier| per stride along each eigendirection.
@@ -48,8 +48,17 @@ def touchdown_sections(state: np.ndarray, strikes: np.ndarray, loaded: np.ndarra
 SECTION_KEYS = frozenset({"joint_angles", "root", "foot_load"})
 
 
-def episode_sections(episode: Mapping[str, np.ndarray], dt: float, foot: int = 0) -> np.ndarray:
-    """Touchdown sections of `foot` (0: right) of an episode with `joint_angles`, `root` and `foot_load`."""
+def section_foot(foot_load: np.ndarray) -> int:
+    """The foot whose touchdowns make the section: the one that strikes more (0, right, on a tie), so that a gait
+    that hops on one foot still has a return map."""
+    strikes = [len(foot_strikes(foot_load[:, side] > 0)) for side in range(foot_load.shape[1])]
+    return int(np.argmax(strikes))
+
+
+def episode_sections(episode: Mapping[str, np.ndarray], dt: float, foot: int | None = None) -> np.ndarray:
+    """Touchdown sections of `foot` (0: right; None: `section_foot`) of an episode with `joint_angles`, `root` and
+    `foot_load`."""
+    foot = section_foot(episode["foot_load"]) if foot is None else foot
     load = episode["foot_load"][:, foot]
     state = gait_state(episode["joint_angles"], episode["root"], dt)
     return touchdown_sections(state, foot_strikes(load > 0), load)
@@ -120,7 +129,7 @@ def episode_cot(episode: Mapping[str, np.ndarray]) -> float:
 
 
 def stability_row(episode: Mapping[str, np.ndarray], dt: float) -> dict[str, float]:
-    """An episode's summary columns: the max |multiplier| of its right-foot return map, its section count and
+    """An episode's summary columns: the max |multiplier| of its return map (`section_foot`), its section count and
     its cost of transport (NaN and 0 for an episode without the arrays they need)."""
     found = return_map([episode_sections(episode, dt)]) if SECTION_KEYS <= episode.keys() else None
     return {

@@ -138,7 +138,7 @@ def gait_labels(rep: Report, groups: dict[str, list[Run]]) -> None:
 def limit_cycle_stability(rep: Report, groups: dict[str, list[Run]]) -> None:
     rep.section(
         "Limit-cycle stability",
-        "Poincaré section at each right-foot touchdown of a run's level-ground eval episodes: pelvis height and ẋ, "
+        "Poincaré section at each touchdown of the foot that strikes more, in a run's level-ground eval episodes: pelvis height and ẋ, "
         "the joint angles and their rates over one control step, interpolated back to the touchdown. Fixed point: "
         "the mean section after each episode's first 2; Floquet multipliers: the eigenvalues of the return map "
         "fitted by least squares in the z-scored principal components that hold 99 % of the sections' spread "
