@@ -7,8 +7,9 @@ angles against human data, slopes, energy). docs/results/walking.md gets the tab
 per body, and the issue's bars. The running presets follow with their own seeds, then the decoupled ablations
 (presets/state/ablations/ and the SEA-hip recipe of plugins/embody-sea, which must be installed:
 `pip install -e plugins/embody-sea`), compared with the paper's two bodies in two sentences written from the
-numbers. Nothing but the budget, the seed and the output folder is passed to `embody run`: what trains is what
-the presets say.
+numbers, and last the model-free baseline (presets/baselines/: PPO on both paper bodies, at its own budget,
+--ppo-steps) beside DreamerV2 with env steps and wall time. Nothing but the budget, the seed and the output
+folder is passed to `embody run`: what trains is what the presets say.
 
 Rerunning the same command resumes: finished runs are skipped, an interrupted one resumes from its checkpoint,
 and the page is rewritten after every seed, so partial results are there as soon as a seed finishes.
@@ -29,7 +30,14 @@ from pathlib import Path
 
 from embody.analysis.gait import LABEL_RULE
 from embody.analysis.joint_speeds import joint_speed_table
-from embody.analysis.results import SeedRow, ablation_conclusion, comparison_bars, seed_row, seed_table
+from embody.analysis.results import (
+    SeedRow,
+    ablation_conclusion,
+    comparison_bars,
+    model_free_beside,
+    seed_row,
+    seed_table,
+)
 from embody.registry import registry
 from embody.rundir import RunDir
 from embody.sweep.benchmark import (
@@ -58,7 +66,8 @@ WALL_BAR_MIN = 240  # the walking seeds' sweeps on the 2-core machine
 PAPER_KJ = {"walk": "17.0 ± 4.7 (passive) against 63.6 ± 20.0 kJ", "run": "16.5 ± 2.8 (passive) against 154.9 ± 6.5 kJ"}
 
 
-SECTIONS = {"walk": WALK_PRESETS, "run": RUN_PRESETS, "ablation": ABLATION_PRESETS}
+PPO_PRESETS = {"passive": "presets/baselines/ppo_passive_walk.yaml", "torque": "presets/baselines/ppo_torque_walk.yaml"}
+SECTIONS = {"walk": WALK_PRESETS, "run": RUN_PRESETS, "ablation": ABLATION_PRESETS, "ppo": PPO_PRESETS}
 
 
 def _has_type(name: str) -> bool:
@@ -66,9 +75,10 @@ def _has_type(name: str) -> bool:
     return any(c.name == name for c in registry().all())
 
 
-def _command(args: argparse.Namespace, presets: dict[str, str], seed: int) -> list[str]:
-    """One `embody sweep` of both bodies for one seed: the budget, the seed, the jobs and the folder only."""
-    return sweep_command([Path(p) for p in presets.values()], seed, args.steps, args.jobs, args.out, args.set)
+def _command(args: argparse.Namespace, section: str, seed: int) -> list[str]:
+    """One `embody sweep` of a section's recipes for one seed: the budget, the seed, the jobs and the folder only."""
+    steps = args.ppo_steps if section == "ppo" else args.steps
+    return sweep_command([Path(p) for p in SECTIONS[section].values()], seed, steps, args.jobs, args.out, args.set)
 
 
 def _run(args: argparse.Namespace, preset: str, seed: int) -> RunDir:
@@ -124,13 +134,9 @@ def _why(args: argparse.Namespace, walk: list[SeedRow]) -> list[str]:
 
 
 def write_page(
-    args: argparse.Namespace,
-    walk: list[SeedRow],
-    run: list[SeedRow],
-    ablations: list[SeedRow],
-    walls: dict[str, float],
-    why: list[str],
+    args: argparse.Namespace, rows: dict[str, list[SeedRow]], walls: dict[str, float], why: list[str]
 ) -> Path:
+    walk, run, ablations, ppo = rows["walk"], rows["run"], rows["ablation"], rows["ppo"]
     page = args.results / "walking.md"
     lines = [
         "# Walking and running from state: the paper's comparison on a 2-core CPU",
@@ -167,6 +173,12 @@ def write_page(
         "",
         ablation_conclusion(walk, ablations, springs_only=SPRINGS_ONLY, backdrivable_only=BACKDRIVABLE_ONLY),
         "",
+        f"## Model-free baseline: PPO on the same bodies ({args.ppo_steps:,} env steps per run)",
+        "",
+        seed_table(ppo) if ppo else "No PPO seed has finished yet.",
+        "",
+        *model_free_beside(walk, ppo, args.steps, args.ppo_steps),
+        "",
         "## Figures",
         "",
         "`embody analyze` over every finished run: [the report](walking/report.md) — learning curves as mean ± sd "
@@ -184,6 +196,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="walking seeds")
     parser.add_argument("--running-seeds", type=int, nargs="*", default=[0], help="running seeds")
     parser.add_argument("--ablation-seeds", type=int, nargs="*", default=[0], help="seeds of the ablation grid")
+    parser.add_argument("--ppo-seeds", type=int, nargs="*", default=[0], help="seeds of the PPO baseline")
+    parser.add_argument("--ppo-steps", type=int, default=200_000, help="env steps per PPO run (cheaper updates)")
     parser.add_argument("--steps", type=int, default=100_000, help="env steps per run")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs at once")
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "walk_from_state")
@@ -195,10 +209,11 @@ def main(argv: list[str] | None = None) -> int:
         *[("walk", s) for s in args.seeds],
         *[("run", s) for s in args.running_seeds],
         *[("ablation", s) for s in args.ablation_seeds],
+        *[("ppo", s) for s in args.ppo_seeds],
     ]
     if args.dry_run:
         for section, seed in plan:
-            print(" ".join(_command(args, SECTIONS[section], seed)))
+            print(" ".join(_command(args, section, seed)))
         return 0
     if args.ablation_seeds and not _has_type("series_elastic"):
         parser.error("the ablation grid's SEA-hip recipe needs the plugin: pip install -e plugins/embody-sea")
@@ -210,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
     rows: dict[str, list[SeedRow]] = {section: [] for section in SECTIONS}
     for section, seed in plan:
         presets, began = SECTIONS[section], time.perf_counter()
-        cmd = _command(args, presets, seed)
+        cmd = _command(args, section, seed)
         print("$", " ".join(cmd), flush=True)
         try:
             subprocess.run(cmd, cwd=ROOT, check=True, env=benchmark_env())
@@ -225,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
         runs = [_run(args, v, s) for sec, s in plan for v in SECTIONS[sec].values()]
         analyze([r for r in runs if r.done.exists() and r.eval_summary.exists()], args.results / "walking", ROOT)
         why = _why(args, rows["walk"])
-        page = write_page(args, rows["walk"], rows["run"], rows["ablation"], walls, why)
+        page = write_page(args, rows, walls, why)
         print(page.read_text(), flush=True)
     print(f"benchmark wall time: {(time.perf_counter() - start) / 60:.0f} min this invocation")
     print(_wall_line(walls, args.seeds))

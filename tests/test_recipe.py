@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -55,7 +56,8 @@ def test_unknown_type_suggests_the_closest(tmp_path: Path, capsys: pytest.Captur
     path = _write(tmp_path, "r.yaml", f"extends: {BASE}\nactuators:\n  vas: {{type: pnuematic_spring}}\n")
     err = _error(capsys, path)
     assert "actuators.vas.type: unknown actuator 'pnuematic_spring'" in err
-    assert "known: pneumatic_spring, quasi_direct_drive, servo" in err
+    # every built-in, sorted (an installed plugin's types, e.g. embody-sea's series_elastic, may sit among them)
+    assert re.search(r"known: pneumatic_spring, quasi_direct_drive, (\w+, )*servo\b", err), err
     assert "(did you mean 'pneumatic_spring'?)" in err
 
 

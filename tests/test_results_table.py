@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
-from embody.analysis.results import BARS, SeedRow, ablation_conclusion, comparison_bars, seed_table
+from embody.analysis.results import (
+    BARS,
+    SeedRow,
+    ablation_conclusion,
+    comparison_bars,
+    model_free_beside,
+    seed_table,
+)
 
 WALKING = {
     **BARS,
@@ -62,3 +69,13 @@ def test_the_ablation_conclusion_is_computed_from_the_seed_means_and_names_the_g
     assert "but no springs did not walk" in text
     waiting = ablation_conclusion(walk, grid[:1], springs_only="servo hip", backdrivable_only="no springs")
     assert waiting == "The grid's conclusion waits for: no springs."
+
+
+def test_the_model_free_baseline_is_put_beside_dreamer_per_body() -> None:
+    walk = [row("passive", 0, label="run"), row("torque", 0, label="hop", train_min=60.0)]
+    ppo = [row("torque", 0, label="fall", train_min=20.0, **{"return": -500.0})]
+    lines = model_free_beside(walk, ppo, 100_000, 200_000)
+    assert lines == [
+        "- torque: DreamerV2 300.0 (hop) in 100,000 env steps and 60 min; PPO -500.0 (fall) in 200,000 env steps "
+        "and 20 min."
+    ]

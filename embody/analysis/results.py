@@ -189,3 +189,21 @@ def ablation_conclusion(
         f"so on these seeds {larger} carry more of the passive model's saving{caveat}."
     )
     return first + " " + second
+
+
+def model_free_beside(walk: list[SeedRow], ppo: list[SeedRow], steps: int, ppo_steps: int) -> list[str]:
+    """Per body, DreamerV2's seed means beside PPO's: return, gait labels, env steps and training minutes."""
+    lines = []
+    for body in ("passive", "torque"):
+        dreamer, model_free = [r for r in walk if r.body == body], [r for r in ppo if r.body == body]
+        if not (dreamer and model_free):
+            continue
+
+        def said(rows: list[SeedRow], budget: int) -> str:
+            ret = float(np.mean([r.values["return"] for r in rows]))
+            minutes = float(np.mean([r.values["train_min"] for r in rows]))
+            labels = "/".join(sorted({r.label for r in rows}))
+            return f"{ret:.1f} ({labels}) in {budget:,} env steps and {minutes:.0f} min"
+
+        lines.append(f"- {body}: DreamerV2 {said(dreamer, steps)}; PPO {said(model_free, ppo_steps)}.")
+    return lines
