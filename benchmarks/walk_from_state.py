@@ -61,13 +61,11 @@ ABLATION_PRESETS = {
     "no ankle/foot springs": "presets/state/ablations/passive_no_joint_springs.yaml",
     "SEA hip": "plugins/embody-sea/recipes/passive_sea_hip_state.yaml",
 }
+PPO_PRESETS = {"passive": "presets/baselines/ppo_passive_walk.yaml", "torque": "presets/baselines/ppo_torque_walk.yaml"}
+SECTIONS = {"walk": WALK_PRESETS, "run": RUN_PRESETS, "ablation": ABLATION_PRESETS, "ppo": PPO_PRESETS}
 WALL_BAR_MIN = 240  # the walking seeds' sweeps on the 2-core machine
 # The paper's energy per 25 s, mean ± sd over its trials: passive, then torque
 PAPER_KJ = {"walk": "17.0 ± 4.7 (passive) against 63.6 ± 20.0 kJ", "run": "16.5 ± 2.8 (passive) against 154.9 ± 6.5 kJ"}
-
-
-PPO_PRESETS = {"passive": "presets/baselines/ppo_passive_walk.yaml", "torque": "presets/baselines/ppo_torque_walk.yaml"}
-SECTIONS = {"walk": WALK_PRESETS, "run": RUN_PRESETS, "ablation": ABLATION_PRESETS, "ppo": PPO_PRESETS}
 
 
 def _has_type(name: str) -> bool:
