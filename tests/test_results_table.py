@@ -44,16 +44,16 @@ def test_the_table_has_each_seed_and_the_mean_and_sd() -> None:
     rows = [row("passive", 0, energy_kj=10.0), row("passive", 1, energy_kj=14.0, label="hop")]
     text = seed_table(rows)
     assert "| passive | 0 | walk | 300.0 | 30.0 |" in text and "| passive | 1 | hop |" in text
-    assert "| **passive** | mean ± sd of 2 | 1/2 walk |" in text and "| 12.00 ± 2.83 |" in text
+    assert "| **passive** | mean ± sd of 2 | 1/2 walk or run |" in text and "| 12.00 ± 2.83 |" in text
 
 
 def test_the_bars_fail_where_the_paper_s_comparison_would() -> None:
     rows = [row("passive", s, energy_kj=17.0) for s in range(3)] + [row("torque", s, energy_kj=64.0) for s in range(3)]
     bars = comparison_bars(rows)
-    assert "passive: 3 of 3 seeds walk by every bar (pass" in bars[0]
+    assert "passive: 3 of 3 seeds walk or run by every bar (pass" in bars[0]
     assert bars[-1].startswith("- energy ratio passive / torque of the seed means: 0.27") and bars[-1].endswith("pass")
     equal = comparison_bars([row("passive", 0, energy_kj=50.0), row("torque", 0, energy_kj=50.0, label="hop")])
-    assert "torque: 0 of 1 seeds walk" in equal[1] and "MISS" in equal[1]
+    assert "torque: 0 of 1 seeds walk or run" in equal[1] and "MISS" in equal[1]
     assert equal[-1].startswith("- energy ratio passive / torque of the seed means: 1.00") and "MISS" in equal[-1]
     assert "MISS" in comparison_bars([row("passive", 0, grf_median=3.0)])[1]
 
@@ -66,7 +66,7 @@ def test_the_ablation_conclusion_is_computed_from_the_seed_means_and_names_the_g
     assert "(servo hip) spends 25.0 kJ" in text and "15.0 kJ (0.30, walk) for the passive model" in text
     # gap 40 kJ: back-drivability gives back 10 of it (25 %), the springs 30 (75 %)
     assert "brings back 25 % and losing the springs 75 %" in text and "so on these seeds the springs carry" in text
-    assert "but no springs did not walk" in text
+    assert "but no springs neither walked nor ran" in text
     waiting = ablation_conclusion(walk, grid[:1], springs_only="servo hip", backdrivable_only="no springs")
     assert waiting == "The grid's conclusion waits for: no springs."
 

@@ -92,7 +92,7 @@ COLUMNS = [
 
 
 def seed_table(rows: list[SeedRow]) -> str:
-    """One row per seed, then mean ± sd per body with how many seeds walk."""
+    """One row per seed, then mean ± sd per body with how many seeds pass every walking bar (walk or run)."""
     head = "| body | seed | gait | " + " | ".join(c[1] for c in COLUMNS) + " |"
     lines = [head, "|" + "---|" * (len(COLUMNS) + 3)]
     for r in rows:
@@ -107,7 +107,7 @@ def seed_table(rows: list[SeedRow]) -> str:
             cells.append(f"{np.nanmean(v) if np.isfinite(v).any() else float('nan'):{f}} ± {sd:{f}}")
         walks = sum(r.walks() for r in mine)
         lines.append(
-            f"| **{body}** | mean ± sd of {len(mine)} | {walks}/{len(mine)} walk | " + " | ".join(cells) + " |"
+            f"| **{body}** | mean ± sd of {len(mine)} | {walks}/{len(mine)} walk or run | " + " | ".join(cells) + " |"
         )
     return "\n".join(lines)
 
@@ -120,7 +120,7 @@ def comparison_bars(rows: list[SeedRow]) -> list[str]:
         if mine:
             walks = sum(r.walks() for r in mine)
             out.append(
-                f"- {body}: {walks} of {len(mine)} seeds walk by every bar "
+                f"- {body}: {walks} of {len(mine)} seeds walk or run by every bar "
                 f"({'pass' if walks >= 2 else 'MISS'}: at least 2 of 3)"
             )
     walking = [r for r in rows if r.walks()]
@@ -181,7 +181,9 @@ def ablation_conclusion(
     larger = max(share, key=lambda k: share[k])
     not_walking = [k for k, v in means.items() if v[2] not in (WALK, RUN)]
     caveat = (
-        f"; but {', '.join(not_walking)} did not walk, so those energies are not walking figures" if not_walking else ""
+        f"; but {', '.join(not_walking)} neither walked nor ran, so those energies are not walking figures"
+        if not_walking
+        else ""
     )
     second = (
         f"Of the torque model's extra {gap:.1f} kJ, losing back-drivability brings back "
