@@ -46,6 +46,7 @@ from embody.sweep.benchmark import (
     benchmark_env,
     cpu_name,
     evaluate_once,
+    evaluated,
     preset_run,
     sweep_command,
 )
@@ -221,8 +222,9 @@ def main(argv: list[str] | None = None) -> int:
     start = time.perf_counter()
     walls = _walls(args.out)
     rows: dict[str, list[SeedRow]] = {section: [] for section in SECTIONS}
-    for section, seed in plan:
+    for n, (section, seed) in enumerate(plan, 1):
         presets, began = SECTIONS[section], time.perf_counter()
+        fresh = not all(evaluated(_run(args, p, seed)) for p in presets.values())
         cmd = _command(args, section, seed)
         print("$", " ".join(cmd), flush=True)
         try:
@@ -235,6 +237,8 @@ def main(argv: list[str] | None = None) -> int:
         finally:  # an interrupted sweep's minutes count too: the next invocation resumes it
             walls[f"{section}:{seed}"] = walls.get(f"{section}:{seed}", 0.0) + (time.perf_counter() - began) / 60
             (args.out / "wall_minutes.json").write_text(json.dumps(walls, indent=1))
+        if not fresh and n < len(plan):
+            continue  # trained and evaluated before: the report and the page wait for the next new result
         runs = [_run(args, v, s) for sec, s in plan for v in SECTIONS[sec].values()]
         analyze([r for r in runs if r.done.exists() and r.eval_summary.exists()], args.results / "walking", ROOT)
         why = _why(args, rows["walk"])

@@ -37,9 +37,15 @@ def preset_run(out: Path, preset: Path, seed: int, overrides: Sequence[str] = ()
     return RunDir(out / load(preset, list(overrides)).name / f"seed{seed}")
 
 
+def evaluated(run: RunDir) -> bool:
+    """Whether the run is finished and has an evaluation newer than its DONE."""
+    summary, done = run.eval_summary, run.done
+    return done.exists() and summary.exists() and summary.stat().st_mtime > done.stat().st_mtime
+
+
 def evaluate_once(run: RunDir, cwd: Path, slopes: Sequence[str] = SLOPES, episodes: int = EVAL_EPISODES) -> None:
     """`embody eval` of a finished run, unless an evaluation newer than its DONE is there (a rerun resumes)."""
-    if run.eval_summary.exists() and run.eval_summary.stat().st_mtime > run.done.stat().st_mtime:
+    if evaluated(run):
         return
     cmd = [sys.executable, "-m", "embody", "eval", str(run.path), "--slopes", *slopes, "--episodes", str(episodes)]
     subprocess.run(cmd, cwd=cwd, check=True, env=benchmark_env(), stdout=subprocess.DEVNULL)
