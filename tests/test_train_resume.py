@@ -162,3 +162,51 @@ def test_finished_run_is_not_overwritten_without_force(tmp_path: Path) -> None:
     (tmp_path / "DONE").write_text("{}")
     with pytest.raises(UserError, match="--force"):
         train(lambda: None, DreamerV2Config(), TrainConfig(), tmp_path)
+
+
+SWALLOWED = """
+import os, signal, sys, time, torch
+torch.set_num_threads(1)
+from torchrl.envs import GymEnv
+from embody.agents.dreamerv2 import DreamerV2Config
+from embody.agents.dreamerv2.agent import DreamerV2Agent
+from embody.commands.run import _sigterm_as_ctrl_c
+from embody.training.config import TrainConfig
+from embody.training.loop import train
+
+update, calls = DreamerV2Agent.update, [0]
+
+def swallowing_update(self, batch):
+    # A library that catches BaseException mid-call and retries (as a compile falling back might): the SIGTERM's
+    # KeyboardInterrupt lands in here and is dropped.
+    calls[0] += 1
+    try:
+        if calls[0] == 20:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.2)  # the handler runs here, inside the try
+    except KeyboardInterrupt:
+        print("swallowed", flush=True)
+    return update(self, batch)
+
+DreamerV2Agent.update = swallowing_update
+agent = DreamerV2Config(size="tiny", deter=32, hidden=32, stoch=4, classes=4, mlp_units=32, batch_size=4,
+                        batch_length=10, horizon=3, precision="fp32", compile=False)
+cfg = TrainConfig(steps=100_000, prefill_episodes=3, train_ratio=4, eval_every=10**9, eval_episodes=1,
+                  checkpoint_every=10**9, log_every=100, replay_capacity=5000, seed=1)
+with _sigterm_as_ctrl_c():
+    train(lambda: GymEnv("CartPole-v1"), agent, cfg, sys.argv[1], progress=False)
+"""
+
+
+def test_a_sigterm_whose_interrupt_is_swallowed_still_stops_the_run(tmp_path: Path) -> None:
+    """`embody run`'s SIGTERM handler also asks the loop to stop, so the run stops at its next env step with a
+    checkpoint even when the KeyboardInterrupt is caught by code it lands in."""
+    script = tmp_path / "swallowed.py"
+    script.write_text(SWALLOWED)
+    proc = subprocess.run(
+        [sys.executable, str(script), str(tmp_path / "run")], capture_output=True, text=True, timeout=300
+    )
+    assert "swallowed" in proc.stdout and proc.returncode != 0, proc.stderr[-2000:]
+    assert "KeyboardInterrupt" in proc.stderr
+    state = torch.load(_latest(tmp_path / "run") / "state.pt", weights_only=False)
+    assert state["counters"]["updates"] == 20  # the update the signal landed in, then none

@@ -93,6 +93,7 @@ def train(
     loop = _Run(env_factory, env, agent, cfg, run, resuming, progress)
     write_meta(run.meta, resume=resuming, device=device, agent=agent.resolved())
     interrupted = False
+    _STOP.clear()
     try:
         while loop.counters["env_step"] < cfg.steps:
             loop.collect_episode()
@@ -130,6 +131,16 @@ def _seed(cfg: TrainConfig) -> None:
     random.seed(cfg.seed)
     np.random.seed(cfg.seed)
     torch.manual_seed(cfg.seed)
+
+
+_STOP = threading.Event()
+
+
+def request_stop() -> None:
+    """Stop the running loop at its next env step, as Ctrl-C does. A signal handler calls it beside raising
+    KeyboardInterrupt: library code the interrupt lands in (a compile falling back and retrying, seen once on a
+    SIGTERM) may swallow the exception, and then this stops the run instead."""
+    _STOP.set()
 
 
 @contextmanager
@@ -231,6 +242,8 @@ class _Run:
 
     def _env_step(self, prefill: bool) -> None:
         """Count one env step; start learning when due, make the updates the ratio owes, log if due."""
+        if _STOP.is_set():
+            raise KeyboardInterrupt
         c = self.counters
         c["env_step"] += 1
         self.pbar.update(1)
