@@ -129,7 +129,7 @@ def comparison_bars(rows: list[SeedRow]) -> list[str]:
         p99 = max(r.values["grf_p99"] for r in walking)
         ok = med <= GRF_MEDIAN and p99 <= GRF_P99
         out.append(
-            f"- peak vertical force of the walking seeds: median ≤ {med:.2f} BW (bar {GRF_MEDIAN}), "
+            f"- peak vertical force of the seeds that walk or run: median ≤ {med:.2f} BW (bar {GRF_MEDIAN}), "
             f"p99 ≤ {p99:.2f} BW (bar {GRF_P99}): {'pass' if ok else 'MISS'}"
         )
     means = {b: [r.values["energy_kj"] for r in rows if r.body == b] for b in ("passive", "torque")}
