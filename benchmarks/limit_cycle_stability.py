@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from embody.analysis.rundata import find_runs, load_npz
-from embody.analysis.stability import ReturnMap, episode_cot, episode_sections, return_map
+from embody.analysis.stability import ReturnMap, episode_cot, episode_sections, return_map, section_foot
 
 
 def _line(what: str, found: ReturnMap, cot: float) -> str:
@@ -38,15 +38,17 @@ def main() -> None:
         if not files:
             continue
         print(f"  {'episode':<8} {'sections':>8} {'dim':>4} {'max |mult|':>10} {'stable':>7} {'CoT':>7}")
+        episodes = [load_npz(path) for path in files]
+        foot = section_foot(*(e["foot_load"] for e in episodes))  # one foot for every episode, so they pool
         sections, cots = [], []
-        for path in files:
-            episode = load_npz(path)
-            sections.append(episode_sections(episode, run.episode_dt(episode)))
+        for path, episode in zip(files, episodes, strict=True):
+            sections.append(episode_sections(episode, run.episode_dt(episode), foot))
             cots.append(episode_cot(episode))
             print(_line(path.stem, return_map(sections[-1:]), cots[-1]))
         pooled = return_map(sections)
         print(_line("all", pooled, float(np.nanmean(cots)) if np.isfinite(cots).any() else float("nan")))
         print("  multipliers (all): " + (", ".join(map(_complex, pooled.multipliers)) or "none (too few sections)"))
+        print(f"  sections at the {('right', 'left')[foot]} foot's touchdowns (the foot that strikes more)")
 
 
 if __name__ == "__main__":

@@ -167,6 +167,7 @@ def test_the_benchmark_prints_each_episode_and_the_pooled_multipliers(tmp_path: 
     ).stdout
     lines = out.splitlines()
     assert lines[0].endswith("(torque_walk): 2 level-ground eval episodes")
+    assert lines[6] == "  sections at the right foot's touchdowns (the foot that strikes more)"  # the synthetic hop's
     assert [line.split()[0] for line in lines[2:5]] == ["ep000", "ep001", "all"]
     _, sections, dim, largest, stable, cot = lines[4].split()
     assert (sections, dim, stable, cot) == ("106", "1", "yes", "4.086")  # 60 kJ / (40 kg · 9.81 · 37.425 m)
@@ -182,6 +183,10 @@ def test_a_gait_that_hops_on_the_left_foot_is_sectioned_at_its_touchdowns() -> N
     hop[:, 1] = (steps % 10) < 4  # the left foot lands every 10 steps; the right never does
     assert section_foot(hop) == 1
     assert section_foot(np.stack([hop[:, 1], hop[:, 1]], axis=1)) == 0  # a tie: the right
+    # pooled episodes share one foot, the one with more strikes in all: 19 left + 0 against 0 + 9 right
+    fewer = np.zeros((200, 2))
+    fewer[:100, 0] = hop[:100, 1]
+    assert section_foot(fewer) == 0 and section_foot(hop, fewer) == 1
     rng = np.random.default_rng(0)
     angles = np.sin(2 * np.pi * steps / 10)[:, None] * np.ones(8) + 0.01 * rng.standard_normal((200, 8))
     root = np.stack([0.05 * steps, 0.8 + 0.01 * rng.standard_normal(200), np.full(200, 1.0)], axis=1)

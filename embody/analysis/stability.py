@@ -48,10 +48,11 @@ def touchdown_sections(state: np.ndarray, strikes: np.ndarray, loaded: np.ndarra
 SECTION_KEYS = frozenset({"joint_angles", "root", "foot_load"})
 
 
-def section_foot(foot_load: np.ndarray) -> int:
-    """The foot whose touchdowns make the section: the one that strikes more (0, right, on a tie), so that a gait
-    that hops on one foot still has a return map."""
-    strikes = [len(foot_strikes(foot_load[:, side] > 0)) for side in range(foot_load.shape[1])]
+def section_foot(*foot_loads: np.ndarray) -> int:
+    """The foot whose touchdowns make the section: the one that strikes more over all the episodes given (0,
+    right, on a tie), so that a gait that hops on one foot still has a return map. Sections pooled into one map
+    must all be the same foot's."""
+    strikes = [sum(len(foot_strikes(load[:, side] > 0)) for load in foot_loads) for side in (0, 1)]
     return int(np.argmax(strikes))
 
 

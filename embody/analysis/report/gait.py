@@ -159,7 +159,8 @@ def limit_cycle_stability(rep: Report, groups: dict[str, list[Run]]) -> None:
                 rep.missing.append(
                     f"{name}: {run.path.name}'s eval episodes carry no body mass, no cost of transport (evaluate again)"
                 )
-            found = stability.return_map([stability.episode_sections(e, run.episode_dt(e)) for e in eps])
+            foot = stability.section_foot(*(e["foot_load"] for e in eps))
+            found = stability.return_map([stability.episode_sections(e, run.episode_dt(e), foot) for e in eps])
             fitted = found.dimension > 0
             rows.append(
                 [
