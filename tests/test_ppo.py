@@ -14,6 +14,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 from torchrl.envs import GymEnv
+from training_script import start_script
 
 from embody.agents.ppo.agent import PPOAgent, transitions
 from embody.agents.ppo.config import PPOConfig
@@ -93,13 +94,7 @@ def test_an_update_changes_the_weights_with_finite_losses() -> None:
 
 
 def _run(tmp_path: Path, run_dir: Path, steps: int, every: int) -> subprocess.Popen:
-    script = tmp_path / "ppo_cartpole.py"
-    script.write_text(SCRIPT)
-    return subprocess.Popen(
-        [sys.executable, str(script), str(run_dir), str(steps), str(every)],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-    )
+    return start_script(tmp_path / "ppo_cartpole.py", SCRIPT, run_dir, steps, every)
 
 
 def _rows(run_dir: Path) -> list[dict[str, str]]:

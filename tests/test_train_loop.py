@@ -153,11 +153,11 @@ def test_an_interrupt_inside_an_episode_s_bookkeeping_waits_for_it_to_end() -> N
 
     import pytest
 
-    from embody.training.loop import _signals_deferred
+    from embody.training.interrupt import signals_deferred
 
     reached = []
     with pytest.raises(KeyboardInterrupt):
-        with _signals_deferred():
+        with signals_deferred():
             os.kill(os.getpid(), signal.SIGINT)
             reached.append("after the signal")
     assert reached == ["after the signal"]

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from training_script import start_script
 
 from embody.errors import UserError
 from embody.training.checkpoint import saved_replay_capacity
@@ -37,13 +38,7 @@ train(lambda: GymEnv("CartPole-v1"), agent, cfg, sys.argv[1], progress=False)
 
 
 def _start(tmp_path: Path, run_dir: Path, steps: int, every: int) -> subprocess.Popen:
-    script = tmp_path / "train_cartpole.py"
-    script.write_text(SCRIPT)
-    return subprocess.Popen(
-        [sys.executable, str(script), str(run_dir), str(steps), str(every)],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-    )
+    return start_script(tmp_path / "train_cartpole.py", SCRIPT, run_dir, steps, every)
 
 
 def _wait_for(done: Callable[[], bool], proc: subprocess.Popen, what: str, timeout: float = 600) -> None:

@@ -51,7 +51,7 @@ def _sigterm_as_ctrl_c() -> Iterator[None]:
     """SIGTERM (scancel, preemption, a stopped Ray task) saves a checkpoint and frees the lock, as Ctrl-C does."""
 
     def interrupt(signum: int, frame: object) -> None:
-        from embody.training.loop import request_stop  # imported by then: train() runs inside this block
+        from embody.training.interrupt import request_stop  # imported by then: train() runs inside this block
 
         request_stop()
         raise KeyboardInterrupt

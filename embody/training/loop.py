@@ -14,26 +14,20 @@ does not learn (``embody.agents.base.Agent``).
 
 from __future__ import annotations
 
-import csv
 import json
 import random
 import shutil
-import signal
 import sys
-import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
-from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
 from embody.agents.random import RandomAgent
-from embody.analysis.summary import episode_summary
 from embody.envs.keys import observation_key
 from embody.errors import UserError
 from embody.rundir import RunDir
@@ -46,6 +40,8 @@ from embody.training.checkpoint import (
 )
 from embody.training.config import TrainConfig
 from embody.training.episode import Episode, play, run_episode
+from embody.training.interrupt import clear_stop, signals_deferred, stop_requested
+from embody.training.logs import Logs
 from embody.training.replay import Replay
 from embody.training.schedule import Every, Ratio
 
@@ -93,7 +89,7 @@ def train(
     loop = _Run(env_factory, env, agent, cfg, run, resuming, progress)
     write_meta(run.meta, resume=resuming, device=device, agent=agent.resolved())
     interrupted = False
-    _STOP.clear()
+    clear_stop()
     try:
         while loop.counters["env_step"] < cfg.steps:
             loop.collect_episode()
@@ -131,34 +127,6 @@ def _seed(cfg: TrainConfig) -> None:
     random.seed(cfg.seed)
     np.random.seed(cfg.seed)
     torch.manual_seed(cfg.seed)
-
-
-_STOP = threading.Event()
-
-
-def request_stop() -> None:
-    """Stop the running loop at its next env step, as Ctrl-C does. A signal handler calls it beside raising
-    KeyboardInterrupt: library code the interrupt lands in (a compile falling back and retrying, seen once on a
-    SIGTERM) may swallow the exception, and then this stops the run instead."""
-    _STOP.set()
-
-
-@contextmanager
-def _signals_deferred() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM (both interrupt a run) until the block ends, then raise them again."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught: list[int] = []
-    kinds = (signal.SIGINT, signal.SIGTERM)
-    previous = {k: signal.signal(k, lambda signum, frame: caught.append(signum)) for k in kinds}
-    try:
-        yield
-    finally:
-        for kind, handler in previous.items():
-            signal.signal(kind, handler)
-        for signum in caught:
-            signal.raise_signal(signum)  # now to the restored handler, whatever it is
 
 
 class _Run:
@@ -205,7 +173,7 @@ class _Run:
         self.ratio.owed(step if start is not None else 0)  # a resumed run owes nothing for the steps it did
         self.eval_every, self.ckpt_every = Every(cfg.eval_every, step), Every(cfg.checkpoint_every, step)
         self.log_every = Every(cfg.log_every, step)
-        self.logs = _Logs(run, step if resuming else None, float(getattr(env, "control_dt", 1.0)), cfg)
+        self.logs = Logs(run, step if resuming else None, float(getattr(env, "control_dt", 1.0)), cfg)
         self.pbar = tqdm(
             total=cfg.steps, initial=step, unit="step", disable=not progress, dynamic_ncols=True, desc=run.path.name
         )
@@ -242,7 +210,7 @@ class _Run:
 
     def _env_step(self, prefill: bool) -> None:
         """Count one env step; start learning when due, make the updates the ratio owes, log if due."""
-        if _STOP.is_set():
+        if stop_requested():
             raise KeyboardInterrupt
         c = self.counters
         c["env_step"] += 1
@@ -274,7 +242,7 @@ class _Run:
         self.counters["updates"] += 1
 
     def _end_episode(self) -> None:
-        with _signals_deferred():  # an episode's metrics row and its counter change together
+        with signals_deferred():  # an episode's metrics row and its counter change together
             ep, self.current = self.current, None
             assert ep is not None
             self.logs.episode(ep, self.counters["env_step"], self.counters["episode"])
@@ -323,80 +291,6 @@ class _Run:
                 file=sys.stderr,
             )
         return summary
-
-
-class _Logs:
-    """metrics.csv, eval.csv, TensorBoard, and the update metrics summed on the device between log points."""
-
-    def __init__(self, run: RunDir, purge_step: int | None, dt: float, cfg: TrainConfig) -> None:
-        self.run, self.dt, self.save_episodes = run, dt, cfg.save_episodes
-        self.metrics, self.evals = _CsvLog(run.metrics), _CsvLog(run.eval_log)
-        self.writer = SummaryWriter(str(run.tb), purge_step=purge_step)
-        self.sums: dict[str, torch.Tensor] = {}
-        self.n = 0
-
-    def add_update(self, metrics: dict[str, Any]) -> None:
-        """Add one update's metrics (numbers or 0-d tensors, on any device) without a host sync."""
-        for k, v in metrics.items():
-            self.sums[k] = self.sums[k] + v if k in self.sums else torch.as_tensor(v).detach().clone()
-        self.n += 1
-
-    def updates(self, step: int) -> None:
-        """Write the mean of each update metric since the last call (one host transfer for all of them)."""
-        if self.n:
-            names = list(self.sums)
-            values = torch.stack([self.sums[k].float().cpu() for k in names]).tolist()
-            for k, v in zip(names, values, strict=True):
-                self.writer.add_scalar(f"train/{k}", v / self.n, step)
-        self.sums, self.n = {}, 0
-
-    def episode(self, ep: Episode, step: int, idx: int) -> None:
-        """One metrics.csv row, TensorBoard scalars and (optionally) the npz trajectory of an episode."""
-        row: dict[str, Any] = {"env_step": step, "episode": idx, "return": ep.total_return}
-        row.update(ep.term_sums())
-        arrays = ep.arrays(self.dt)
-        row.update({k: v for k, v in episode_summary(arrays).items() if k != "return"})
-        row["length"] = ep.length
-        self.metrics.append(row)
-        for k, v in row.items():
-            if k not in ("env_step", "episode") and v != "":
-                self.writer.add_scalar(f"episode/{k}", float(v), step)
-        if self.save_episodes:
-            np.savez(self.run.episode(idx), **arrays)
-
-    def evaluation(self, eps: list[Episode], step: int, idx: int) -> None:
-        """One eval.csv row: the mean return and length of greedy episodes."""
-        ret = float(np.mean([e.total_return for e in eps]))
-        length = float(np.mean([e.length for e in eps]))
-        self.evals.append({"env_step": step, "episode": idx, "return": ret, "length": length})
-        self.writer.add_scalar("eval/return", ret, step)
-
-    def close(self) -> None:
-        """Flush and close TensorBoard."""
-        self.writer.close()
-
-
-class _CsvLog:
-    """Append-only CSV with a header fixed by the first row (or the existing file)."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-        self.columns: list[str] | None = None
-        if path.exists():
-            with path.open() as f:
-                header = f.readline().strip()
-            self.columns = header.split(",") if header else None
-
-    def append(self, row: dict[str, Any]) -> None:
-        """Append one row (writing the header first if the file is new)."""
-        new = not self.path.exists() or self.columns is None
-        if self.columns is None:
-            self.columns = list(row)
-        with self.path.open("a", newline="") as f:
-            writer = csv.DictWriter(f, self.columns, extrasaction="ignore", restval="")
-            if new:
-                writer.writeheader()
-            writer.writerow(row)
 
 
 def _changed_beyond_train(path: Path, new_yaml: str) -> bool:
