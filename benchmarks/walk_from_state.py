@@ -233,7 +233,7 @@ def main(argv: list[str] | None = None) -> int:
                 run = _run(args, preset, seed)
                 evaluate_once(run, ROOT)
                 rows[section].append(seed_row(run, body, seed))
-                rows[section].sort(key=lambda r: (list(SECTIONS[section]).index(r.body), r.seed))
+            rows[section].sort(key=lambda r: (list(presets).index(r.body), r.seed))
         finally:  # an interrupted sweep's minutes count too: the next invocation resumes it
             walls[f"{section}:{seed}"] = walls.get(f"{section}:{seed}", 0.0) + (time.perf_counter() - began) / 60
             (args.out / "wall_minutes.json").write_text(json.dumps(walls, indent=1))

@@ -37,6 +37,11 @@ class SeedRow:
         return self.label in (WALK, RUN) and all(v[k] >= bar for k, bar in BARS.items())
 
 
+def _commonest(labels: list[str]) -> str:
+    """The gait label most episodes (or seeds) have."""
+    return max(set(labels), key=labels.count)
+
+
 def seed_row(run: RunDir, body: str, seed: int) -> SeedRow:
     """The level-ground greedy evaluation of a finished, evaluated run."""
     recipe = load(run.recipe)
@@ -70,7 +75,7 @@ def seed_row(run: RunDir, body: str, seed: int) -> SeedRow:
         "multiplier": mean("stability_max_multiplier"),
         "train_min": float(done.get("train_seconds", float("nan"))) / 60,
     }
-    return SeedRow(body, seed, values, max(set(labels), key=labels.count))
+    return SeedRow(body, seed, values, _commonest(labels))
 
 
 COLUMNS = [
@@ -151,7 +156,7 @@ def _mean_of(rows: list[SeedRow], body: str) -> tuple[float, float, str] | None:
     labels = [r.label for r in mine]
     energy = float(np.mean([r.values["energy_kj"] for r in mine]))
     cot = float(np.mean([r.values["cot"] for r in mine]))
-    return energy, cot, max(set(labels), key=labels.count)
+    return energy, cot, _commonest(labels)
 
 
 def ablation_conclusion(
