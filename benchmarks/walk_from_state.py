@@ -12,7 +12,8 @@ numbers, and last the model-free baseline (presets/baselines/: PPO on both paper
 folder is passed to `embody run`: what trains is what the presets say.
 
 Rerunning the same command resumes: finished runs are skipped, an interrupted one resumes from its checkpoint,
-and the page is rewritten after every seed, so partial results are there as soon as a seed finishes.
+and the page is rewritten after every sweep (a seed's batch of `--jobs` runs), so partial results are there as
+soon as a batch finishes.
 
     python benchmarks/walk_from_state.py [--seeds 0 1 2] [--running-seeds 0] [--ablation-seeds 0] [--jobs 2]
 """
@@ -74,10 +75,17 @@ def _has_type(name: str) -> bool:
     return any(c.name == name for c in registry().all())
 
 
-def _command(args: argparse.Namespace, section: str, seed: int) -> list[str]:
-    """One `embody sweep` of a section's recipes for one seed: the budget, the seed, the jobs and the folder only."""
+def _batches(section: str, jobs: int) -> list[dict[str, str]]:
+    """A section's recipes in sweeps of `jobs` runs, so a page with the first batch's rows is written while the
+    next trains (the ablation grid is four runs, two at a time on this machine)."""
+    items = list(SECTIONS[section].items())
+    return [dict(items[k : k + jobs]) for k in range(0, len(items), jobs)]
+
+
+def _command(args: argparse.Namespace, section: str, presets: dict[str, str], seed: int) -> list[str]:
+    """One `embody sweep` of a batch of recipes for one seed: the budget, the seed, the jobs and the folder only."""
     steps = args.ppo_steps if section == "ppo" else args.steps
-    return sweep_command([Path(p) for p in SECTIONS[section].values()], seed, steps, args.jobs, args.out, args.set)
+    return sweep_command([Path(p) for p in presets.values()], seed, steps, args.jobs, args.out, args.set)
 
 
 def _run(args: argparse.Namespace, preset: str, seed: int) -> RunDir:
@@ -204,15 +212,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--set", action="append", default=[], help="a recipe override for every run (tests only)")
     parser.add_argument("--dry-run", action="store_true", help="print the sweep commands and stop")
     args = parser.parse_args(argv)
-    plan = [
-        *[("walk", s) for s in args.seeds],
-        *[("run", s) for s in args.running_seeds],
-        *[("ablation", s) for s in args.ablation_seeds],
-        *[("ppo", s) for s in args.ppo_seeds],
-    ]
+    seeds = {"walk": args.seeds, "run": args.running_seeds, "ablation": args.ablation_seeds, "ppo": args.ppo_seeds}
+    plan = [(sec, s, batch) for sec in SECTIONS for s in seeds[sec] for batch in _batches(sec, max(1, args.jobs))]
     if args.dry_run:
-        for section, seed in plan:
-            print(" ".join(_command(args, section, seed)))
+        for section, seed, presets in plan:
+            print(" ".join(_command(args, section, presets, seed)))
         return 0
     if args.ablation_seeds and not _has_type("series_elastic"):
         parser.error("the ablation grid's SEA-hip recipe needs the plugin: pip install -e plugins/embody-sea")
@@ -222,10 +226,10 @@ def main(argv: list[str] | None = None) -> int:
     start = time.perf_counter()
     walls = _walls(args.out)
     rows: dict[str, list[SeedRow]] = {section: [] for section in SECTIONS}
-    for n, (section, seed) in enumerate(plan, 1):
-        presets, began = SECTIONS[section], time.perf_counter()
+    for n, (section, seed, presets) in enumerate(plan, 1):
+        began = time.perf_counter()
         fresh = not all(evaluated(_run(args, p, seed)) for p in presets.values())
-        cmd = _command(args, section, seed)
+        cmd = _command(args, section, presets, seed)
         print("$", " ".join(cmd), flush=True)
         try:
             subprocess.run(cmd, cwd=ROOT, check=True, env=benchmark_env())
@@ -233,13 +237,13 @@ def main(argv: list[str] | None = None) -> int:
                 run = _run(args, preset, seed)
                 evaluate_once(run, ROOT)
                 rows[section].append(seed_row(run, body, seed))
-            rows[section].sort(key=lambda r: (list(presets).index(r.body), r.seed))
+            rows[section].sort(key=lambda r: (list(SECTIONS[section]).index(r.body), r.seed))
         finally:  # an interrupted sweep's minutes count too: the next invocation resumes it
             walls[f"{section}:{seed}"] = walls.get(f"{section}:{seed}", 0.0) + (time.perf_counter() - began) / 60
             (args.out / "wall_minutes.json").write_text(json.dumps(walls, indent=1))
         if not fresh and n < len(plan):
             continue  # trained and evaluated before: the report and the page wait for the next new result
-        runs = [_run(args, v, s) for sec, s in plan for v in SECTIONS[sec].values()]
+        runs = [_run(args, v, s) for sec, s, batch in plan for v in batch.values()]
         analyze([r for r in runs if r.done.exists() and r.eval_summary.exists()], args.results / "walking", ROOT)
         why = _why(args, rows["walk"])
         page = write_page(args, rows, walls, why)
