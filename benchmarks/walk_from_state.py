@@ -31,6 +31,7 @@ from pathlib import Path
 
 from embody.analysis.gait import LABEL_RULE
 from embody.analysis.joint_speeds import joint_speed_table
+from embody.analysis.landings import landing_line
 from embody.analysis.results import (
     SeedRow,
     ablation_conclusion,
@@ -120,7 +121,8 @@ def _wall_line(walls: dict[str, float], seeds: list[int]) -> str:
 
 def _why(args: argparse.Namespace, walk: list[SeedRow]) -> list[str]:
     """For each walking body's first finished seed: its joint speeds against the servos' viscous limits
-    (`embody analyze --joint-speeds`) and where its energy went (actuators, joint dampers, wire dampers)."""
+    (`embody analyze --joint-speeds`), where its energy went (actuators, joint dampers, wire dampers) and what
+    stops it at its landings (`embody analyze --landings`)."""
     lines = []
     for body, preset in WALK_PRESETS.items():
         mine = [r for r in walk if r.body == body]
@@ -135,6 +137,16 @@ def _why(args: argparse.Namespace, walk: list[SeedRow]) -> list[str]:
             f"{v['damped_joint_kj']:.1f} kJ and the wire dampers {v['damped_wire_kj']:.1f} kJ.",
             "",
             joint_speed_table(run.path).replace(str(run.path), f"`{run.path.relative_to(args.out)}`"),
+            "",
+            landing_line(run.path, f"Landings (`embody analyze --landings`), {body} seed {row.seed}"),
+            "",
+        ]
+    if lines:
+        lines += [
+            "A landing's force is the robot's momentum change: over the stride's peak 10 ms window the ground "
+            "force equals m·Δv/Δt + m·g of the centre of mass. A force of many body weights there is the whole "
+            "fall reversed into the next flight within 10 ms, a bound, not a light foot meeting a stiff ground; a "
+            "walk turns its centre of mass over a stance of a few hundred ms.",
             "",
         ]
     return lines or ["No walking seed has finished yet."]

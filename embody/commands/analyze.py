@@ -3,7 +3,8 @@
 Runs are grouped by recipe name (seeds of one recipe form a group). A folder holding run directories, such as
 runs/passive_walk/, stands for all the runs in it. Writes PNG figures, report.md and report.html to -o.
 Views print instead of writing a report: `--joint-speeds`, how fast the evaluated gait moves each joint against its
-servo's limit; `--world-model`, how well the world model of the newest checkpoint fits the run's replay.
+servo's limit; `--landings`, what stops the robot at each landing (its momentum over the peak 10 ms window);
+`--world-model`, how well the world model of the newest checkpoint fits the run's replay.
 """
 
 from __future__ import annotations
@@ -26,6 +27,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--joint-speeds",
         action="store_true",
         help="print each run's joint speeds against its servos' limits instead of a report",
+    )
+    parser.add_argument(
+        "--landings",
+        action="store_true",
+        help="print what stops each run's robot at its landings (replayed substep by substep) instead of a report",
     )
     parser.add_argument(
         "--world-model",
@@ -64,10 +70,12 @@ def run(args: argparse.Namespace) -> int:
 
     if args.joint_speeds:
         return _joint_speeds(args.run_dirs)
+    if args.landings:
+        return _landings(args.run_dirs)
     if args.world_model:
         return _world_model(args.run_dirs)
     if args.output is None:
-        raise UserError("analyze: -o REPORT_DIR is required (or a view: --joint-speeds, --world-model)")
+        raise UserError("analyze: -o REPORT_DIR is required (or a view: --joint-speeds, --landings, --world-model)")
     refs = _human_references(args.human_reference)
     try:
         path = write_report(args.run_dirs, args.output, human_reference=refs)
@@ -84,6 +92,16 @@ def _joint_speeds(run_dirs: list[Path]) -> int:
 
     for run in rundir.find(run_dirs):  # a RunError is a one-line UserError
         print(joint_speed_table(run.path) + "\n")
+    return 0
+
+
+def _landings(run_dirs: list[Path]) -> int:
+    """Print the landing line of every run."""
+    from embody import rundir
+    from embody.analysis.landings import landing_line
+
+    for run in rundir.find(run_dirs):
+        print(landing_line(run.path) + "\n")
     return 0
 
 
