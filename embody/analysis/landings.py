@@ -26,7 +26,6 @@ from embody.rundir import open_run
 from embody.sim.contacts import body_weight
 from embody.sim.simulation import FORCE_WINDOW_S, Simulation
 
-GRAVITY = 9.81  # [m/s²], MuJoCo's default, which the scenes keep
 EVAL_SEED = 0  # embody eval's seed: the same reset noise
 
 
@@ -36,6 +35,7 @@ class Substeps:
 
     dt: float  # physics step [s]
     per_control: int  # substeps per control step
+    gravity: float  # [m/s²], the model's
     # As MuJoCo's forward pass of each substep sees them: the state it starts from, the force it applies.
     grf: np.ndarray  # summed vertical ground force on the body [body weights]
     vz: np.ndarray  # the centre of mass's vertical speed [m/s]
@@ -82,7 +82,8 @@ def replay(recipe: Any, actions: np.ndarray, root_x: np.ndarray, seed: int = EVA
         if abs(float(d.qpos[x_adr]) - float(root_x[t])) > 1e-6:
             raise RunError(f"the replay left the recorded pelvis track at control step {t}")
     sim.close()
-    return Substeps(m.opt.timestep, sim.substeps, np.array(grf), np.array(vz), np.array(height), limits)
+    gravity = float(-m.opt.gravity[2])
+    return Substeps(m.opt.timestep, sim.substeps, gravity, np.array(grf), np.array(vz), np.array(height), limits)
 
 
 def landings(rec: Substeps, foot_load: np.ndarray) -> list[Landing]:
@@ -103,7 +104,7 @@ def landings(rec: Substeps, foot_load: np.ndarray) -> list[Landing]:
         out.append(
             Landing(
                 window_bw=float(moving[i]),
-                momentum_bw=float(dv / (width * rec.dt) / GRAVITY + 1.0),
+                momentum_bw=float(dv / (width * rec.dt) / rec.gravity + 1.0),
                 vz_before=float(rec.vz[i]),
                 vz_after=float(rec.vz[j]),
                 drop_mm=float((rec.height[i] - rec.height[j]) * 1000),
