@@ -175,7 +175,7 @@ def test_energy_table_lines() -> None:
         "| passive_walk | 1.5 | passive | 2 | 16.0 ± 2.8 | 8.0 ± 1.4 | 17.0 ± 4.7 |",
         "| torque_walk | 1.5 | torque | 2 | 62.0 ± 5.7 | 31.0 ± 4.2 | 63.6 ± 20.0 |",
         "| passive_run | 2.5 | passive | 1 | 20.0 ± 0.0 | 10.0 ± 0.0 | 16.5 ± 2.8 |",
-        "| custom | 2.5 | None | 0 | — | — | — |",
+        "| custom | 2.5 | — | 0 | — | — | — |",
         "| passive/torque ratio | 1.5 | | | 0.26 | | 0.27 |",  # 16/62 measured, 17.0/63.6 in the paper
     ]
     no_work = [
@@ -204,11 +204,17 @@ def test_damping_share_and_table() -> None:
     idle = energy.damping_share(np.zeros((2, 2)), damped)
     assert idle.joint_kj == pytest.approx(0.2) and math.isnan(idle.joint_share) and math.isnan(idle.wire_share)
     other = energy.DampingShare(0.4, 0.0, 0.5, 0.0)
-    rows = [("a", 2.5, "torque", [other]), ("z", 1.5, "torque", [share, other]), ("b", 1.5, "passive", [])]
+    rows = [
+        ("a", 2.5, "torque", [other]),
+        ("abl", 1.5, None, [other]),  # an ablation: neither paper body
+        ("z", 1.5, "torque", [share, other]),
+        ("b", 1.5, "passive", []),
+    ]
     lines = energy.damping_table_markdown(rows).splitlines()
     assert lines[2:] == [
-        "| b | 1.5 | passive | 0 | — | — | nan% |",  # sorted by speed, then body, then name
+        "| b | 1.5 | passive | 0 | — | — | nan% |",  # sorted by speed, then body (ablations last), then name
         "| z | 1.5 | torque | 2 | 0.3 ± 0.1 | 0.1 ± 0.1 | 32% |",  # shares 0.15 and 0.5
+        "| abl | 1.5 | — | 1 | 0.4 ± 0.0 | 0.0 ± 0.0 | 50% |",
         "| a | 2.5 | torque | 1 | 0.4 ± 0.0 | 0.0 ± 0.0 | 50% |",
     ]
     assert lines[1] == "|---|---|---|---|---|---|---|" and lines[0].startswith("| group | v_d (m/s) | body | runs |")

@@ -63,17 +63,20 @@ def damping_share(work_abs: np.ndarray, damping_work: np.ndarray) -> DampingShar
     return DampingShare(float(damped[0]), float(damped[1]), float(share[0]), float(share[1]))
 
 
-def damping_table_markdown(rows: Sequence[tuple[str, float, str, Sequence[DampingShare]]]) -> str:
-    """One line per run group (name, v_d, body, one DampingShare per run): mean kJ damped and mean share."""
+def damping_table_markdown(rows: Sequence[tuple[str, float, str | None, Sequence[DampingShare]]]) -> str:
+    """One line per run group (name, v_d, body, one DampingShare per run): mean kJ damped and mean share. A group
+    that is neither paper body (an ablation) has body None and comes after them."""
     lines = [
         "| group | v_d (m/s) | body | runs | joint dampers (kJ) | wire dampers (kJ) | share of Σ\\|P\\|dt damped |",
         "|---|---|---|---|---|---|---|",
     ]
-    for group, speed, body, shares in sorted(rows, key=lambda r: (r[1], r[2], r[0])):
+    for group, speed, body, shares in sorted(rows, key=lambda r: (r[1], r[2] or "~", r[0])):
         joint = mean_sd([s.joint_kj for s in shares])
         wire = mean_sd([s.wire_kj for s in shares])
         share = float(np.mean([s.joint_share + s.wire_share for s in shares])) if shares else float("nan")
-        lines.append(f"| {group} | {speed:g} | {body} | {len(shares)} | {_pm(joint)} | {_pm(wire)} | {share:.0%} |")
+        lines.append(
+            f"| {group} | {speed:g} | {body or '—'} | {len(shares)} | {_pm(joint)} | {_pm(wire)} | {share:.0%} |"
+        )
     return "\n".join(lines)
 
 
@@ -125,10 +128,8 @@ def energy_table_markdown(rows: Sequence[EnergyRow]) -> str:
     ]
     for row in sorted(rows, key=lambda r: (r.speed, r.body or "~", r.group)):
         paper = PAPER_ENERGY_KJ.get(row.speed, {}).get(row.body)
-        lines.append(
-            f"| {row.group} | {row.speed:g} | {row.body} | {row.n_runs} | {_pm(row.abs_kj)} | {_pm(row.positive_kj)} "
-            f"| {_pm(paper) if paper else '—'} |"
-        )
+        cells = [row.group, f"{row.speed:g}", row.body or "—", str(row.n_runs), _pm(row.abs_kj), _pm(row.positive_kj)]
+        lines.append("| " + " | ".join([*cells, _pm(paper) if paper else "—"]) + " |")
     for speed in sorted({r.speed for r in rows}):
         at_speed = [r for r in rows if r.speed == speed]
         by_body = {r.body: r for r in at_speed}
