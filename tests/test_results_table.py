@@ -64,11 +64,28 @@ def test_the_ablation_conclusion_is_computed_from_the_seed_means_and_names_the_g
     text = ablation_conclusion(walk, grid, springs_only="servo hip", backdrivable_only="no springs")
     assert text.count(". ") == 1 and text.endswith(".")  # two sentences
     assert "(servo hip) spends 25.0 kJ" in text and "15.0 kJ (0.30, walk) for the passive model" in text
-    # gap 40 kJ: back-drivability gives back 10 of it (25 %), the springs 30 (75 %)
-    assert "brings back 25 % and losing the springs 75 %" in text and "so on these seeds the springs carry" in text
-    assert "but no springs neither walked nor ran" in text
+    # a 40 kJ saving: the springs alone (servo hip, 25 kJ) keep 30 of it (75 %), back-drivability alone 10 (25 %)
+    assert "40.0 kJ saving over the torque model, the springs alone keep 75 % (walk) and back-drivability" in text
+    assert "alone keeps 25 % (hop), so on these seeds the springs carry more of it" in text
+    assert text.endswith("; no springs hopped, which is not a walking figure.")
     waiting = ablation_conclusion(walk, grid[:1], springs_only="servo hip", backdrivable_only="no springs")
     assert waiting == "The grid's conclusion waits for: no springs."
+
+
+def test_an_ablation_that_did_not_learn_to_move_says_nothing_on_energy() -> None:
+    walk = [row("passive", 0, energy_kj=15.0), row("torque", 0, energy_kj=55.0)]
+    fell = row("servo hip", 0, energy_kj=3.0, cot=float("nan"), label="fall")  # little energy: it lies down
+    ran = row("no springs", 0, energy_kj=10.0, label="run")  # below the passive model: more than all the saving
+    text = ablation_conclusion(walk, [fell, ran], springs_only="servo hip", backdrivable_only="no springs")
+    assert "(servo hip) spends 3.0 kJ per episode (cost of transport —, fall)" in text
+    assert "back-drivability alone keeps 112 % (run), while the springs alone (servo hip: fall) did not" in text
+    assert text.endswith("so on these seeds only back-drivability lets the body move at all.")
+    still = row("no springs", 0, energy_kj=2.0, label="stand")
+    text = ablation_conclusion(walk, [fell, still], springs_only="servo hip", backdrivable_only="no springs")
+    assert text.endswith(
+        "Neither the springs alone (servo hip: fall) nor back-drivability alone (no springs: stand) learned to "
+        "move, so the grid says nothing yet on energy."
+    )
 
 
 def test_the_model_free_baseline_is_put_beside_dreamer_per_body() -> None:

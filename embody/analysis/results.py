@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from embody.analysis.gait import RUN, WALK, episode_gait
+from embody.analysis.gait import HOP, RUN, WALK, episode_gait
 from embody.analysis.rundata import load_npz
 from embody.recipe import load
 from embody.rundir import RunDir
@@ -159,11 +159,17 @@ def _mean_of(rows: list[SeedRow], body: str) -> tuple[float, float, str] | None:
     return energy, cot, _commonest(labels)
 
 
+def _s(subject: str) -> str:
+    """The verb ending for one of the grid's two properties: "the springs keep", "back-drivability keeps"."""
+    return "" if subject == "the springs" else "s"
+
+
 def ablation_conclusion(
     walk: list[SeedRow], ablations: list[SeedRow], springs_only: str, backdrivable_only: str
 ) -> str:
-    """Two sentences, from the seed means, on springs against back-drivability: how much of the energy gap
-    between the torque and the passive model each ablation gives back, with every gait label named."""
+    """Two sentences, from the seed means, on springs against back-drivability: each ablation's energy beside the
+    two paper bodies', then how much of the passive model's saving over the torque model each property keeps on
+    its own. An ablation that did not learn to move (no walk, run or hop) says nothing on energy and is named so."""
     means = {
         "passive": _mean_of(walk, "passive"),
         "torque": _mean_of(walk, "torque"),
@@ -175,26 +181,32 @@ def ablation_conclusion(
         return "The grid's conclusion waits for: " + ", ".join(missing) + "."
     (ep, cp, lp), (et, ct, lt) = means["passive"], means["torque"]
     (es, cs, ls), (eb, cb, lb) = means[springs_only], means[backdrivable_only]
+    cs, cb, cp, ct = (f"{c:.2f}" if np.isfinite(c) else "—" for c in (cs, cb, cp, ct))  # no distance: no CoT
     first = (
         f"Keeping the springs but losing the hip's back-drivability ({springs_only}) spends {es:.1f} kJ per "
-        f"episode (cost of transport {cs:.2f}, {ls}), and keeping back-drivability but losing the springs "
-        f"({backdrivable_only}) {eb:.1f} kJ ({cb:.2f}, {lb}), against {ep:.1f} kJ ({cp:.2f}, {lp}) for the "
-        f"passive model, which has both, and {et:.1f} kJ ({ct:.2f}, {lt}) for the torque model, which has neither."
+        f"episode (cost of transport {cs}, {ls}), and keeping back-drivability but losing the springs "
+        f"({backdrivable_only}) {eb:.1f} kJ ({cb}, {lb}), against {ep:.1f} kJ ({cp}, {lp}) for the "
+        f"passive model, which has both, and {et:.1f} kJ ({ct}, {lt}) for the torque model, which has neither."
     )
     gap = et - ep
-    share = {"back-drivability": (es - ep) / gap, "the springs": (eb - ep) / gap}
-    larger = max(share, key=lambda k: share[k])
-    not_walking = [k for k, v in means.items() if v[2] not in (WALK, RUN)]
-    caveat = (
-        f"; but {', '.join(not_walking)} neither walked nor ran, so those energies are not walking figures"
-        if not_walking
-        else ""
-    )
-    second = (
-        f"Of the torque model's extra {gap:.1f} kJ, losing back-drivability brings back "
-        f"{100 * share['back-drivability']:.0f} % and losing the springs {100 * share['the springs']:.0f} %, "
-        f"so on these seeds {larger} carry more of the passive model's saving{caveat}."
-    )
+    alone = {"the springs": (springs_only, es, ls), "back-drivability": (backdrivable_only, eb, lb)}
+    moved = {k: v for k, v in alone.items() if v[2] in (WALK, RUN, HOP)}
+    kept = {k: 100 * (et - e) / gap for k, (_, e, _) in moved.items()}
+    still = [f"{k} alone ({name}: {label})" for k, (name, _, label) in alone.items() if k not in moved]
+    if not moved:
+        second = f"Neither {' nor '.join(still)} learned to move, so the grid says nothing yet on energy."
+    else:
+        parts = [f"{k} alone keep{_s(k)} {kept[k]:.0f} % ({alone[k][2]})" for k in moved]
+        saving = f"Of the passive model's {gap:.1f} kJ saving over the torque model, " + " and ".join(parts)
+        if still:
+            only = next(iter(moved))
+            second = f"{saving}, while {still[0]} did not learn to move, so on these seeds only {only} "
+            second += f"let{_s(only)} the body move at all"
+        else:
+            larger = max(kept, key=lambda k: kept[k])
+            second = f"{saving}, so on these seeds {larger} carr{'ies' if _s(larger) else 'y'} more of it"
+        hops = [alone[k][0] for k in moved if alone[k][2] == HOP]
+        second += f"; {', '.join(hops)} hopped, which is not a walking figure." if hops else "."
     return first + " " + second
 
 
