@@ -80,6 +80,8 @@ def test_an_ablation_that_did_not_learn_to_move_says_nothing_on_energy() -> None
     assert "(servo hip) spends 3.0 kJ per episode (cost of transport —, fall)" in text
     assert "back-drivability alone keeps 112 % (run), while the springs alone (servo hip: fall) did not" in text
     assert text.endswith("so on these seeds only back-drivability lets the body move at all.")
+    table = seed_table([fell])
+    assert "nan" not in table and table.count("| — |") == 2  # the seed's cost of transport and its mean
     still = row("no springs", 0, energy_kj=2.0, label="stand")
     text = ablation_conclusion(walk, [fell, still], springs_only="servo hip", backdrivable_only="no springs")
     assert text.endswith(

@@ -101,15 +101,18 @@ def seed_table(rows: list[SeedRow]) -> str:
     head = "| body | seed | gait | " + " | ".join(c[1] for c in COLUMNS) + " |"
     lines = [head, "|" + "---|" * (len(COLUMNS) + 3)]
     for r in rows:
-        cells = [f"{r.values[k]:{f}}" for k, _, f in COLUMNS]
+        cells = [f"{r.values[k]:{f}}" if np.isfinite(r.values[k]) else "—" for k, _, f in COLUMNS]
         lines.append(f"| {r.body} | {r.seed} | {r.label} | " + " | ".join(cells) + " |")
     for body in dict.fromkeys(r.body for r in rows):
         mine = [r for r in rows if r.body == body]
         cells = []
         for k, _, f in COLUMNS:
             v = np.array([r.values[k] for r in mine])
+            if not np.isfinite(v).any():
+                cells.append("—")  # e.g. a fall's cost of transport: nothing to average
+                continue
             sd = np.nanstd(v, ddof=1) if np.isfinite(v).sum() > 1 else 0.0
-            cells.append(f"{np.nanmean(v) if np.isfinite(v).any() else float('nan'):{f}} ± {sd:{f}}")
+            cells.append(f"{np.nanmean(v):{f}} ± {sd:{f}}")
         walks = sum(r.walks() for r in mine)
         lines.append(
             f"| **{body}** | mean ± sd of {len(mine)} | {walks}/{len(mine)} walk or run | " + " | ".join(cells) + " |"
