@@ -57,12 +57,15 @@ ROOT = Path(__file__).resolve().parents[1]
 WALK_PRESETS = {"passive": "presets/state/passive_walk.yaml", "torque": "presets/state/torque_walk.yaml"}
 RUN_PRESETS = {"passive": "presets/state/passive_run.yaml", "torque": "presets/state/torque_run.yaml"}
 # Springs against back-drivability: each drops one of the passive model's two properties (or changes the hip's).
-SPRINGS_ONLY, BACKDRIVABLE_ONLY = "springs, servo hip", "back-drivable, no springs"
+# The springs' side is the torque model's hip on the passive body; the servo hip at the passive model's levels
+# is capped at 0.24 rad/s by its damping, a frozen hip rather than a non-back-drivable one.
+SPRINGS_ONLY, BACKDRIVABLE_ONLY = "springs, torque-model hip", "back-drivable, no springs"
 ABLATION_PRESETS = {
-    SPRINGS_ONLY: "presets/state/ablations/springs_servo_hip.yaml",
+    "springs, servo hip at ±24 N·m": "presets/state/ablations/springs_servo_hip.yaml",
     BACKDRIVABLE_ONLY: "presets/state/ablations/backdrivable_no_springs.yaml",
     "no ankle/foot springs": "presets/state/ablations/passive_no_joint_springs.yaml",
     "SEA hip": "plugins/embody-sea/recipes/passive_sea_hip_state.yaml",
+    SPRINGS_ONLY: "presets/state/ablations/springs_torque_hip.yaml",
 }
 PPO_PRESETS = {"passive": "presets/baselines/ppo_passive_walk.yaml", "torque": "presets/baselines/ppo_torque_walk.yaml"}
 SECTIONS = {"walk": WALK_PRESETS, "run": RUN_PRESETS, "ablation": ABLATION_PRESETS, "ppo": PPO_PRESETS}

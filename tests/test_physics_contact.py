@@ -1,5 +1,5 @@
 """One ground for every body: `embody check`'s rigid drop and random-action survey on every shipped preset (the
-paper's four and the three ablations), its bars failing where they should, and a foot without coincident contacts.
+paper's four and the ablations), its bars failing where they should, and a foot without coincident contacts.
 """
 
 from __future__ import annotations

@@ -2,6 +2,7 @@
 # value, e.g. springs_servo_hip_walk_target2.5.
 recipes:
   - ../ablations/springs_servo_hip.yaml
+  - ../ablations/springs_torque_hip.yaml
   - ../ablations/backdrivable_no_springs.yaml
   - ../ablations/passive_no_joint_springs.yaml
 seeds: [0, 1, 2, 3, 4]
