@@ -29,7 +29,7 @@ import sys
 import time
 from pathlib import Path
 
-from embody.analysis.gait import LABEL_RULE
+from embody.analysis.gait import FALL, LABEL_RULE, STAND
 from embody.analysis.joint_speeds import joint_speed_table
 from embody.analysis.landings import landing_line
 from embody.analysis.results import (
@@ -155,6 +155,24 @@ def _why(args: argparse.Namespace, walk: list[SeedRow]) -> list[str]:
     return lines or ["No walking seed has finished yet."]
 
 
+def _stalled(args: argparse.Namespace, ablations: list[SeedRow]) -> list[str]:
+    """For each ablation seed that did not learn to move (fall or stand): its joint speeds against its servos'
+    viscous limits, where a servo's damping may be what holds it."""
+    lines = []
+    for row in ablations:
+        if row.label not in (FALL, STAND):
+            continue
+        run = _run(args, ABLATION_PRESETS[row.body], row.seed)
+        lines += [
+            f"**{row.body}, seed {row.seed}** did not learn to move ({row.label}). Its joints against its servos' "
+            "viscous limits τ/c:",
+            "",
+            joint_speed_table(run.path).replace(str(run.path), f"`{run.path.relative_to(args.out)}`"),
+            "",
+        ]
+    return lines
+
+
 def write_page(
     args: argparse.Namespace, rows: dict[str, list[SeedRow]], walls: dict[str, float], why: list[str]
 ) -> Path:
@@ -195,6 +213,7 @@ def write_page(
         "",
         ablation_conclusion(walk, ablations, springs_only=SPRINGS_ONLY, backdrivable_only=BACKDRIVABLE_ONLY),
         "",
+        *_stalled(args, ablations),
         f"## Model-free baseline: PPO on the same bodies ({args.ppo_steps:,} env steps per run)",
         "",
         seed_table(ppo) if ppo else "No PPO seed has finished yet.",
