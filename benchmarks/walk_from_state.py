@@ -238,7 +238,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--running-seeds", type=int, nargs="*", default=[0], help="running seeds")
     parser.add_argument("--ablation-seeds", type=int, nargs="*", default=[0], help="seeds of the ablation grid")
     parser.add_argument("--ppo-seeds", type=int, nargs="*", default=[0], help="seeds of the PPO baseline")
-    parser.add_argument("--ppo-steps", type=int, default=200_000, help="env steps per PPO run (cheaper updates)")
+    parser.add_argument(
+        "--ppo-steps",
+        type=int,
+        default=100_000,
+        help="env steps per PPO run: DreamerV2's budget, so the two compare per env step (the presets' own: 200,000)",
+    )
     parser.add_argument("--steps", type=int, default=100_000, help="env steps per run")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs at once")
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "walk_from_state")

@@ -45,7 +45,7 @@ SMALL = [
 
 def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     """Three walking seeds and one running seed, each one sweep of both bodies, then the ablation grid's state twins
-    (the SEA-hip plugin recipe among them) in sweeps of at most two, then PPO on both bodies at its own budget;
+    (the SEA-hip plugin recipe among them) in sweeps of at most two, then PPO on both bodies at DreamerV2's budget;
     each with the budget and nothing else."""
     proc = subprocess.run(
         [sys.executable, "benchmarks/walk_from_state.py", "--dry-run", "--jobs", "2"],
@@ -68,7 +68,7 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     assert recipes[7] == ["presets/baselines/ppo_passive_walk.yaml", "presets/baselines/ppo_torque_walk.yaml"]
     for cmd in commands:
         assert [a for a in cmd if a.startswith("--")] == ["--seeds", "--steps", "--jobs", "--out"], cmd
-    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 7 + ["200000"]
+    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 8
 
 
 def _small_benchmark(runs: Path, results: Path) -> subprocess.CompletedProcess[str]:
