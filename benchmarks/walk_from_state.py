@@ -122,6 +122,11 @@ def _wall_line(walls: dict[str, float], seeds: list[int]) -> str:
     )
 
 
+def _joint_speeds(args: argparse.Namespace, run: RunDir) -> str:
+    """The run's joint-speed table, naming the run by its path inside the benchmark's folder."""
+    return joint_speed_table(run.path).replace(str(run.path), f"`{run.path.relative_to(args.out)}`")
+
+
 def _why(args: argparse.Namespace, walk: list[SeedRow]) -> list[str]:
     """For each walking body's first finished seed: its joint speeds against the servos' viscous limits
     (`embody analyze --joint-speeds`), where its energy went (actuators, joint dampers, wire dampers) and what
@@ -139,7 +144,7 @@ def _why(args: argparse.Namespace, walk: list[SeedRow]) -> list[str]:
             f"the joint dampers (servo viscosity, springs' and cylinders' dampers) dissipated "
             f"{v['damped_joint_kj']:.1f} kJ and the wire dampers {v['damped_wire_kj']:.1f} kJ.",
             "",
-            joint_speed_table(run.path).replace(str(run.path), f"`{run.path.relative_to(args.out)}`"),
+            _joint_speeds(args, run),
             "",
             landing_line(run.path, f"Landings (`embody analyze --landings`), {body} seed {row.seed}"),
             "",
@@ -167,7 +172,7 @@ def _stalled(args: argparse.Namespace, ablations: list[SeedRow]) -> list[str]:
             f"**{row.body}, seed {row.seed}** did not learn to move ({row.label}). Its joints against its servos' "
             "viscous limits τ/c:",
             "",
-            joint_speed_table(run.path).replace(str(run.path), f"`{run.path.relative_to(args.out)}`"),
+            _joint_speeds(args, run),
             "",
         ]
     return lines
