@@ -7,15 +7,18 @@ angles against human data, slopes, energy). docs/results/walking.md gets the tab
 per body, and the issue's bars. The running presets follow with their own seeds, then the decoupled ablations
 (presets/state/ablations/ and the SEA-hip recipe of plugins/embody-sea, which must be installed:
 `pip install -e plugins/embody-sea`), compared with the paper's two bodies in two sentences written from the
-numbers, and last the model-free baseline (presets/baselines/: PPO on both paper bodies, at its own budget,
---ppo-steps) beside DreamerV2 with env steps and wall time. Nothing but the budget, the seed and the output
-folder is passed to `embody run`: what trains is what the presets say.
+numbers, then the model-free baseline (presets/baselines/: PPO on both paper bodies, at its own budget,
+--ppo-steps) beside DreamerV2 with env steps and wall time, and last the labelled shaping ablation: the torque
+model with the impact penalty of plugins/embody-impact-penalty (`pip install -e plugins/embody-impact-penalty`),
+never the paper's result, beside the torque model under the paper's reward. Nothing but the budget, the seed and
+the output folder is passed to `embody run`: what trains is what the presets say.
 
 Rerunning the same command resumes: finished runs are skipped, an interrupted one resumes from its checkpoint,
 and the page is rewritten after every sweep (a seed's batch of `--jobs` runs), so partial results are there as
 soon as a batch finishes.
 
     python benchmarks/walk_from_state.py [--seeds 0 1 2] [--running-seeds 0] [--ablation-seeds 0] [--jobs 2]
+        [--ppo-seeds 0] [--shaping-seeds 0]
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ from embody.analysis.results import (
     model_free_beside,
     seed_row,
     seed_table,
+    shaping_beside,
 )
 from embody.registry import registry
 from embody.rundir import RunDir
@@ -68,7 +72,17 @@ ABLATION_PRESETS = {
     SPRINGS_ONLY: "presets/state/ablations/springs_torque_hip.yaml",
 }
 PPO_PRESETS = {"passive": "presets/baselines/ppo_passive_walk.yaml", "torque": "presets/baselines/ppo_torque_walk.yaml"}
-SECTIONS = {"walk": WALK_PRESETS, "run": RUN_PRESETS, "ablation": ABLATION_PRESETS, "ppo": PPO_PRESETS}
+# Does a penalty on hard landings turn the torque model's hop into a walk? A shaped reward: not the paper's result.
+IMPACT = "torque, impact penalty"
+SHAPING_PRESETS = {IMPACT: "plugins/embody-impact-penalty/recipes/torque_walk_impact_state.yaml"}
+SHAPED_BODY = {IMPACT: "torque"}
+SECTIONS = {
+    "walk": WALK_PRESETS,
+    "run": RUN_PRESETS,
+    "ablation": ABLATION_PRESETS,
+    "ppo": PPO_PRESETS,
+    "shaping": SHAPING_PRESETS,
+}
 WALL_BAR_MIN = 240  # the walking seeds' sweeps on the 2-core machine
 # The paper's energy per 25 s, mean ± sd over its trials: passive, then torque
 PAPER_KJ = {"walk": "17.0 ± 4.7 (passive) against 63.6 ± 20.0 kJ", "run": "16.5 ± 2.8 (passive) against 154.9 ± 6.5 kJ"}
@@ -181,7 +195,7 @@ def _stalled(args: argparse.Namespace, ablations: list[SeedRow]) -> list[str]:
 def write_page(
     args: argparse.Namespace, rows: dict[str, list[SeedRow]], walls: dict[str, float], why: list[str]
 ) -> Path:
-    walk, run, ablations, ppo = rows["walk"], rows["run"], rows["ablation"], rows["ppo"]
+    walk, run, ablations, ppo, shaped = (rows[k] for k in ("walk", "run", "ablation", "ppo", "shaping"))
     page = args.results / "walking.md"
     lines = [
         "# Walking and running from state: the paper's comparison on a 2-core CPU",
@@ -225,6 +239,15 @@ def write_page(
         "",
         *model_free_beside(walk, ppo, args.steps, args.ppo_steps),
         "",
+        "## Shaping ablation, not the paper's result: the torque model with an impact penalty (1.5 m/s)",
+        "",
+        "The paper's reward (r_v + r_h) plus −0.1 per body weight of a step's peak 10 ms vertical ground force above "
+        "2 BW (plugins/embody-impact-penalty). It asks whether the torque model's hop is the reward's doing.",
+        "",
+        seed_table(shaped) if shaped else "No shaping seed has finished yet.",
+        "",
+        *shaping_beside(walk, shaped, SHAPED_BODY),
+        "",
         "## Figures",
         "",
         "`embody analyze` over every finished run: [the report](walking/report.md) — learning curves as mean ± sd "
@@ -243,6 +266,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--running-seeds", type=int, nargs="*", default=[0], help="running seeds")
     parser.add_argument("--ablation-seeds", type=int, nargs="*", default=[0], help="seeds of the ablation grid")
     parser.add_argument("--ppo-seeds", type=int, nargs="*", default=[0], help="seeds of the PPO baseline")
+    parser.add_argument("--shaping-seeds", type=int, nargs="*", default=[0], help="seeds of the shaping ablation")
     parser.add_argument(
         "--ppo-steps",
         type=int,
@@ -256,7 +280,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--set", action="append", default=[], help="a recipe override for every run (tests only)")
     parser.add_argument("--dry-run", action="store_true", help="print the sweep commands and stop")
     args = parser.parse_args(argv)
-    seeds = {"walk": args.seeds, "run": args.running_seeds, "ablation": args.ablation_seeds, "ppo": args.ppo_seeds}
+    seeds = {
+        "walk": args.seeds,
+        "run": args.running_seeds,
+        "ablation": args.ablation_seeds,
+        "ppo": args.ppo_seeds,
+        "shaping": args.shaping_seeds,
+    }
     plan = [(sec, s, batch) for sec in SECTIONS for s in seeds[sec] for batch in _batches(sec, max(1, args.jobs))]
     if args.dry_run:
         for section, seed, presets in plan:
@@ -264,6 +294,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.ablation_seeds and not _has_type("series_elastic"):
         parser.error("the ablation grid's SEA-hip recipe needs the plugin: pip install -e plugins/embody-sea")
+    if args.shaping_seeds and not _has_type("impact_penalty"):
+        parser.error("the shaping ablation needs the plugin: pip install -e plugins/embody-impact-penalty")
     args.out.mkdir(parents=True, exist_ok=True)
     args.results.mkdir(parents=True, exist_ok=True)
     signal.signal(signal.SIGTERM, _stop)

@@ -24,6 +24,7 @@ SMALL = [
     "--running-seeds",
     "--ablation-seeds",
     "--ppo-seeds",
+    "--shaping-seeds",
     "--set",
     "train.train_ratio=8",
     "--set",
@@ -45,8 +46,8 @@ SMALL = [
 
 def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     """Three walking seeds and one running seed, each one sweep of both bodies, then the ablation grid's state twins
-    (the SEA-hip plugin recipe among them) in sweeps of at most two, then PPO on both bodies at DreamerV2's budget;
-    each with the budget and nothing else."""
+    (the SEA-hip plugin recipe among them) in sweeps of at most two, then PPO on both bodies at DreamerV2's budget,
+    then the impact-penalty plugin's torque recipe; each with the budget and nothing else."""
     proc = subprocess.run(
         [sys.executable, "benchmarks/walk_from_state.py", "--dry-run", "--jobs", "2"],
         cwd=ROOT,
@@ -56,7 +57,7 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
         check=True,
     )
     commands = [line.split() for line in proc.stdout.splitlines()]
-    assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == ["0", "1", "2", "0", "0", "0", "0", "0"]
+    assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == ["0", "1", "2", "0", "0", "0", "0", "0", "0"]
     recipes = [[a for a in cmd if a.endswith(".yaml")] for cmd in commands]
     assert recipes[:4] == [["presets/state/passive_walk.yaml", "presets/state/torque_walk.yaml"]] * 3 + [
         ["presets/state/passive_run.yaml", "presets/state/torque_run.yaml"]
@@ -66,9 +67,10 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     grid = {*recipes[4], *recipes[5], *recipes[6]}
     assert grid == twins | {"plugins/embody-sea/recipes/passive_sea_hip_state.yaml"}
     assert recipes[7] == ["presets/baselines/ppo_passive_walk.yaml", "presets/baselines/ppo_torque_walk.yaml"]
+    assert recipes[8] == ["plugins/embody-impact-penalty/recipes/torque_walk_impact_state.yaml"]
     for cmd in commands:
         assert [a for a in cmd if a.startswith("--")] == ["--seeds", "--steps", "--jobs", "--out"], cmd
-    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 8
+    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 9
 
 
 def _small_benchmark(runs: Path, results: Path) -> subprocess.CompletedProcess[str]:

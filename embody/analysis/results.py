@@ -229,3 +229,24 @@ def model_free_beside(walk: list[SeedRow], ppo: list[SeedRow], steps: int, ppo_s
 
         lines.append(f"- {body}: DreamerV2 {said(dreamer, steps)}; PPO {said(model_free, ppo_steps)}.")
     return lines
+
+
+def shaping_beside(walk: list[SeedRow], shaped: list[SeedRow], base: dict[str, str]) -> list[str]:
+    """Per shaped recipe, its seed means beside the paper body it extends (`base`: row body -> paper body): gait
+    labels, alternation, peak vertical ground force and energy, so the page says whether the extra term changed
+    the gait or only the number."""
+    lines = []
+    for name, body in base.items():
+        mine, paper = [r for r in shaped if r.body == name], [r for r in walk if r.body == body]
+        if not (mine and paper):
+            continue
+
+        def said(rows: list[SeedRow]) -> str:
+            labels = "/".join(sorted({r.label for r in rows}))
+            alternation, grf, energy = (
+                float(np.mean([r.values[k] for r in rows])) for k in ("alternation", "grf_median", "energy_kj")
+            )
+            return f"{labels}, alternation {alternation:.2f}, peak vGRF median {grf:.1f} BW, {energy:.1f} kJ"
+
+        lines.append(f"- {name}: {said(mine)}; the paper's reward on the same body: {said(paper)}.")
+    return lines
