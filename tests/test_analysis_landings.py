@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from presets_sim import simulation, state_recipe
 
-from embody.analysis.landings import landings, replay
+from embody.analysis.landings import landings, main_strikes, replay
 from embody.check.open_loop import mirrored_pairs
 from embody.errors import RunError
 
@@ -44,6 +44,13 @@ def test_every_landing_window_is_the_centre_of_mass_momentum_balance(name: str) 
         assert r.window_bw > 1.0
         assert r.momentum_bw == pytest.approx(r.window_bw, rel=0.005, abs=0.01)
         assert r.peak_bw >= r.window_bw
+        assert 0 < r.contact_ms <= r.stride_ms and 0 < r.contact_share <= 1
+    # Over each stride the ground's impulse is the weight's plus the centre of mass's momentum change.
+    starts = main_strikes(ep["foot_load"])[:-1] * rec.per_control
+    for r, lo in zip(rows, starts, strict=True):
+        n = round(r.stride_ms / 1000 / rec.dt)
+        dv = rec.vz[lo + n] - rec.vz[lo]
+        assert r.stride_impulse_bw_s == pytest.approx(n * rec.dt + dv / rec.gravity, rel=0.005, abs=1e-3)
 
 
 def test_a_replay_from_another_reset_or_with_other_actions_is_refused() -> None:

@@ -54,6 +54,10 @@ class Landing:
     drop_mm: float  # how far the pelvis sinks over the window
     peak_bw: float  # the window's largest substep force
     limits: tuple[str, ...]  # limits carrying force at that substep
+    stride_ms: float  # the stride, strike to strike of the same foot
+    contact_ms: float  # the unbroken ground contact (any vertical force) that holds the window's peak
+    contact_share: float  # that contact's share of the stride's ground impulse
+    stride_impulse_bw_s: float  # the stride's ground impulse [body weights · s]
 
 
 def replay(recipe: Any, actions: np.ndarray, root_x: np.ndarray, seed: int = EVAL_SEED) -> Substeps:
@@ -86,11 +90,16 @@ def replay(recipe: Any, actions: np.ndarray, root_x: np.ndarray, seed: int = EVA
     return Substeps(m.opt.timestep, sim.substeps, gravity, np.array(grf), np.array(vz), np.array(height), limits)
 
 
+def main_strikes(foot_load: np.ndarray) -> np.ndarray:
+    """The control steps at which the foot that strikes more touches down (`foot_load` (T, 2))."""
+    return np.asarray(max((foot_strikes(foot_load[:, k] > 0) for k in range(2)), key=len))
+
+
 def landings(rec: Substeps, foot_load: np.ndarray) -> list[Landing]:
     """One Landing per stride of the foot that strikes more (`foot_load` (T, 2) from the episode record)."""
     width = max(1, round(FORCE_WINDOW_S / rec.dt))
     moving = np.convolve(rec.grf, np.full(width, 1.0 / width), mode="valid")  # [i]: substeps i .. i + width - 1
-    main = max((foot_strikes(foot_load[:, k] > 0) for k in range(2)), key=len)
+    main = main_strikes(foot_load)
     out = []
     for s, e in zip(main[:-1], main[1:], strict=True):
         lo, hi = s * rec.per_control, min(e * rec.per_control, len(moving) - 1)
@@ -101,6 +110,13 @@ def landings(rec: Substeps, foot_load: np.ndarray) -> list[Landing]:
         peak = i + int(np.argmax(rec.grf[i:j]))
         # The forces of substeps i .. j-1 take the speed from the start of substep i to the start of substep j.
         dv = rec.vz[j] - rec.vz[i]
+        # Over a periodic stride the ground's impulse is the weight's, m·g·T: what one short contact must carry.
+        begin, end = peak, peak
+        while begin > lo and rec.grf[begin - 1] > 0:
+            begin -= 1
+        while end < hi - 1 and rec.grf[end + 1] > 0:
+            end += 1
+        stride = float(rec.grf[lo:hi].sum() * rec.dt)
         out.append(
             Landing(
                 window_bw=float(moving[i]),
@@ -110,6 +126,10 @@ def landings(rec: Substeps, foot_load: np.ndarray) -> list[Landing]:
                 drop_mm=float((rec.height[i] - rec.height[j]) * 1000),
                 peak_bw=float(rec.grf[peak]),
                 limits=rec.limits[peak],
+                stride_ms=(hi - lo) * rec.dt * 1000,
+                contact_ms=(end - begin + 1) * rec.dt * 1000,
+                contact_share=float(rec.grf[begin : end + 1].sum() * rec.dt / stride) if stride > 0 else 0.0,
+                stride_impulse_bw_s=stride,
             )
         )
     return out
@@ -141,5 +161,7 @@ def landing_line(path: Path, label: str | None = None) -> str:
         f"{label or path}: {len(rows)} strides, medians. Peak 10 ms window {med('window_bw'):.1f} BW: within it "
         f"the centre of mass's vertical speed goes from {med('vz_before'):+.2f} to {med('vz_after'):+.2f} m/s "
         f"(momentum balance {med('momentum_bw'):.1f} BW) while the pelvis sinks {med('drop_mm'):.1f} mm. Largest "
-        f"substep force {med('peak_bw'):.0f} BW; limits or end stops carrying force at it: {held}."
+        f"substep force {med('peak_bw'):.0f} BW; limits or end stops carrying force at it: {held}. The contact "
+        f"holding the peak lasts {med('contact_ms'):.0f} ms of the {med('stride_ms'):.0f} ms stride and carries "
+        f"{med('contact_share'):.0%} of its ground impulse, which over a steady stride is the weight's, m·g·T."
     )
