@@ -8,9 +8,9 @@ per body, and the issue's bars. The running presets follow with their own seeds,
 (presets/state/ablations/ and the SEA-hip recipe of plugins/embody-sea, which must be installed:
 `pip install -e plugins/embody-sea`), compared with the paper's two bodies in two sentences written from the
 numbers, then the model-free baseline (presets/baselines/: PPO on both paper bodies, at its own budget,
---ppo-steps) beside DreamerV2 with env steps and wall time, and last the labelled shaping ablation: the torque
-model with the impact penalty of plugins/embody-impact-penalty (`pip install -e plugins/embody-impact-penalty`),
-never the paper's result, beside the torque model under the paper's reward. Nothing but the budget, the seed and
+--ppo-steps) beside DreamerV2 with env steps and wall time, and last the labelled shaping ablation: both bodies
+with the impact penalty of plugins/embody-impact-penalty (`pip install -e plugins/embody-impact-penalty`),
+never the paper's result, beside each body under the paper's reward. Nothing but the budget, the seed and
 the output folder is passed to `embody run`: what trains is what the presets say.
 
 Rerunning the same command resumes: finished runs are skipped, an interrupted one resumes from its checkpoint,
@@ -72,10 +72,12 @@ ABLATION_PRESETS = {
     SPRINGS_ONLY: "presets/state/ablations/springs_torque_hip.yaml",
 }
 PPO_PRESETS = {"passive": "presets/baselines/ppo_passive_walk.yaml", "torque": "presets/baselines/ppo_torque_walk.yaml"}
-# Does a penalty on hard landings turn the torque model's hop into a walk? A shaped reward: not the paper's result.
-IMPACT = "torque, impact penalty"
-SHAPING_PRESETS = {IMPACT: "plugins/embody-impact-penalty/recipes/torque_walk_impact_state.yaml"}
-SHAPED_BODY = {IMPACT: "torque"}
+# Does a penalty on hard landings soften the landings, and turn the torque model's hop into a walk? A shaped
+# reward: not the paper's result.
+SHAPED_BODY = {"passive, impact penalty": "passive", "torque, impact penalty": "torque"}
+SHAPING_PRESETS = {
+    name: f"plugins/embody-impact-penalty/recipes/{body}_walk_impact_state.yaml" for name, body in SHAPED_BODY.items()
+}
 SECTIONS = {
     "walk": WALK_PRESETS,
     "run": RUN_PRESETS,
@@ -239,10 +241,11 @@ def write_page(
         "",
         *model_free_beside(walk, ppo, args.steps, args.ppo_steps),
         "",
-        "## Shaping ablation, not the paper's result: the torque model with an impact penalty (1.5 m/s)",
+        "## Shaping ablation, not the paper's result: both bodies with an impact penalty (1.5 m/s)",
         "",
         "The paper's reward (r_v + r_h) plus −0.1 per body weight of a step's peak 10 ms vertical ground force above "
-        "2 BW (plugins/embody-impact-penalty). It asks whether the torque model's hop is the reward's doing.",
+        "2 BW (plugins/embody-impact-penalty). It asks whether the hard landings, and the torque model's hop, are the "
+        "reward's doing.",
         "",
         seed_table(shaped) if shaped else "No shaping seed has finished yet.",
         "",

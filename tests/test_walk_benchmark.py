@@ -47,7 +47,7 @@ SMALL = [
 def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     """Three walking seeds and one running seed, each one sweep of both bodies, then the ablation grid's state twins
     (the SEA-hip plugin recipe among them) in sweeps of at most two, then PPO on both bodies at DreamerV2's budget,
-    then the impact-penalty plugin's torque recipe; each with the budget and nothing else."""
+    then the impact-penalty plugin's two recipes; each with the budget and nothing else."""
     proc = subprocess.run(
         [sys.executable, "benchmarks/walk_from_state.py", "--dry-run", "--jobs", "2"],
         cwd=ROOT,
@@ -67,7 +67,8 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     grid = {*recipes[4], *recipes[5], *recipes[6]}
     assert grid == twins | {"plugins/embody-sea/recipes/passive_sea_hip_state.yaml"}
     assert recipes[7] == ["presets/baselines/ppo_passive_walk.yaml", "presets/baselines/ppo_torque_walk.yaml"]
-    assert recipes[8] == ["plugins/embody-impact-penalty/recipes/torque_walk_impact_state.yaml"]
+    shaped = [f"plugins/embody-impact-penalty/recipes/{b}_walk_impact_state.yaml" for b in ("passive", "torque")]
+    assert recipes[8] == shaped
     for cmd in commands:
         assert [a for a in cmd if a.startswith("--")] == ["--seeds", "--steps", "--jobs", "--out"], cmd
     assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 9

@@ -1,6 +1,6 @@
 # Shaping ablation, NOT the paper's result: presets/state/torque_walk.yaml with the paper's reward (r_v + r_h)
 # plus impact_penalty, −0.1 per body weight of the step's peak 10 ms vertical ground force above 2 BW. The paper's
-# reward alone lets the agent bound with landings of about 10 BW (docs/results/walking.md); this asks whether a
+# reward alone lands at about 12 (passive) and 22 BW (torque; docs/results/walking.md); this asks whether a
 # penalty on hard landings turns the bound into a walk. Needs: pip install -e plugins/embody-impact-penalty
 extends: ../../../presets/state/torque_walk.yaml
 name: torque_walk_impact_state
