@@ -46,6 +46,8 @@ def test_the_table_has_each_seed_and_the_mean_and_sd() -> None:
     text = seed_table(rows)
     assert "| passive | 0 | walk | 300.0 | 30.0 |" in text and "| passive | 1 | hop |" in text
     assert "| **passive** | mean ± sd of 2 | 1/2 walk or run |" in text and "| 12.00 ± 2.83 |" in text
+    one = seed_table([row("torque", 0, label="hop")])
+    assert "| **torque** | 1 seed, no sd | 0/1 walk or run | 300.0 | 30.0 |" in one and "±" not in one
 
 
 def test_the_bars_fail_where_the_paper_s_comparison_would() -> None:

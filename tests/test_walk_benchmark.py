@@ -103,7 +103,7 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
         assert rows[body][2] == f"{np.mean([float(r['return']) for r in level]):.1f}"
         assert rows[body][3] == f"{np.mean([float(r['distance']) for r in level]):.1f}"
         assert rows[body][1] in {"walk", "run", "hop", "shuffle", "stand", "fall"}
-    assert "| **passive** | mean ± sd of 1 |" in page and "energy ratio passive / torque" in page
+    assert "| **passive** | 1 seed, no sd |" in page and "energy ratio passive / torque" in page
     # each body's joint speeds against its servos' limits (the torque model's have one), and its dissipation
     why = page.split("## Why the gaits are what they are")[1].split("\n## ")[0]
     assert why.count("| side | joint |") == 2 and why.count("dissipated") == 2

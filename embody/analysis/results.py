@@ -111,12 +111,11 @@ def seed_table(rows: list[SeedRow]) -> str:
             if not np.isfinite(v).any():
                 cells.append("—")  # e.g. a fall's cost of transport: nothing to average
                 continue
-            sd = np.nanstd(v, ddof=1) if np.isfinite(v).sum() > 1 else 0.0
-            cells.append(f"{np.nanmean(v):{f}} ± {sd:{f}}")
+            spread = f" ± {np.nanstd(v, ddof=1):{f}}" if np.isfinite(v).sum() > 1 else ""  # one seed has no sd
+            cells.append(f"{np.nanmean(v):{f}}{spread}")
         walks = sum(r.walks() for r in mine)
-        lines.append(
-            f"| **{body}** | mean ± sd of {len(mine)} | {walks}/{len(mine)} walk or run | " + " | ".join(cells) + " |"
-        )
+        seeds = f"mean ± sd of {len(mine)}" if len(mine) > 1 else "1 seed, no sd"
+        lines.append(f"| **{body}** | {seeds} | {walks}/{len(mine)} walk or run | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
