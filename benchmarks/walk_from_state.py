@@ -17,7 +17,7 @@ Rerunning the same command resumes: finished runs are skipped, an interrupted on
 and the page is rewritten after every sweep (a seed's batch of `--jobs` runs), so partial results are there as
 soon as a batch finishes.
 
-    python benchmarks/walk_from_state.py [--seeds 0 1 2] [--running-seeds 0] [--ablation-seeds 0] [--jobs 2]
+    python benchmarks/walk_from_state.py [--seeds 0 1 2] [--running-seeds 0 1] [--ablation-seeds 0] [--jobs 2]
         [--ppo-seeds 0] [--shaping-seeds 0]
 """
 
@@ -266,7 +266,7 @@ def write_page(
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="walking seeds")
-    parser.add_argument("--running-seeds", type=int, nargs="*", default=[0], help="running seeds")
+    parser.add_argument("--running-seeds", type=int, nargs="*", default=[0, 1], help="running seeds")
     parser.add_argument("--ablation-seeds", type=int, nargs="*", default=[0], help="seeds of the ablation grid")
     parser.add_argument("--ppo-seeds", type=int, nargs="*", default=[0], help="seeds of the PPO baseline")
     parser.add_argument("--shaping-seeds", type=int, nargs="*", default=[0], help="seeds of the shaping ablation")

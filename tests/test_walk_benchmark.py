@@ -45,7 +45,7 @@ SMALL = [
 
 
 def test_the_benchmark_passes_no_agent_or_train_override() -> None:
-    """Three walking seeds and one running seed, each one sweep of both bodies, then the ablation grid's state twins
+    """Three walking seeds and two running seeds, each one sweep of both bodies, then the ablation grid's state twins
     (the SEA-hip plugin recipe among them) in sweeps of at most two, then PPO on both bodies at DreamerV2's budget,
     then the impact-penalty plugin's two recipes; each with the budget and nothing else."""
     proc = subprocess.run(
@@ -57,21 +57,21 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
         check=True,
     )
     commands = [line.split() for line in proc.stdout.splitlines()]
-    assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == ["0", "1", "2", "0", "0", "0", "0", "0", "0"]
+    assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == ["0", "1", "2", "0", "1", "0", "0", "0", "0", "0"]
     recipes = [[a for a in cmd if a.endswith(".yaml")] for cmd in commands]
-    assert recipes[:4] == [["presets/state/passive_walk.yaml", "presets/state/torque_walk.yaml"]] * 3 + [
+    assert recipes[:5] == [["presets/state/passive_walk.yaml", "presets/state/torque_walk.yaml"]] * 3 + [
         ["presets/state/passive_run.yaml", "presets/state/torque_run.yaml"]
-    ]
+    ] * 2
     twins = {f"presets/state/ablations/{p.name}" for p in (ROOT / "presets" / "ablations").glob("*.yaml")}
-    assert [len(r) for r in recipes[4:7]] == [2, 2, 1]
-    grid = {*recipes[4], *recipes[5], *recipes[6]}
+    assert [len(r) for r in recipes[5:8]] == [2, 2, 1]
+    grid = {*recipes[5], *recipes[6], *recipes[7]}
     assert grid == twins | {"plugins/embody-sea/recipes/passive_sea_hip_state.yaml"}
-    assert recipes[7] == ["presets/baselines/ppo_passive_walk.yaml", "presets/baselines/ppo_torque_walk.yaml"]
+    assert recipes[8] == ["presets/baselines/ppo_passive_walk.yaml", "presets/baselines/ppo_torque_walk.yaml"]
     shaped = [f"plugins/embody-impact-penalty/recipes/{b}_walk_impact_state.yaml" for b in ("passive", "torque")]
-    assert recipes[8] == shaped
+    assert recipes[9] == shaped
     for cmd in commands:
         assert [a for a in cmd if a.startswith("--")] == ["--seeds", "--steps", "--jobs", "--out"], cmd
-    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 9
+    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 10
 
 
 def _small_benchmark(runs: Path, results: Path) -> subprocess.CompletedProcess[str]:
