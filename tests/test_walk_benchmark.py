@@ -59,9 +59,11 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     commands = [line.split() for line in proc.stdout.splitlines()]
     assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == ["0", "1", "2", "0", "1", "0", "0", "0", "0", "0"]
     recipes = [[a for a in cmd if a.endswith(".yaml")] for cmd in commands]
-    assert recipes[:5] == [["presets/state/passive_walk.yaml", "presets/state/torque_walk.yaml"]] * 3 + [
-        ["presets/state/passive_run.yaml", "presets/state/torque_run.yaml"]
-    ] * 2
+    assert (
+        recipes[:5]
+        == [["presets/state/passive_walk.yaml", "presets/state/torque_walk.yaml"]] * 3
+        + [["presets/state/passive_run.yaml", "presets/state/torque_run.yaml"]] * 2
+    )
     twins = {f"presets/state/ablations/{p.name}" for p in (ROOT / "presets" / "ablations").glob("*.yaml")}
     assert [len(r) for r in recipes[5:8]] == [2, 2, 1]
     grid = {*recipes[5], *recipes[6], *recipes[7]}
