@@ -9,9 +9,10 @@ per body, and the issue's bars. The running presets follow with their own seeds,
 `pip install -e plugins/embody-sea`), compared with the paper's two bodies in two sentences written from the
 numbers, then the model-free baseline (presets/baselines/: PPO on both paper bodies, at its own budget,
 --ppo-steps) beside DreamerV2 with env steps and wall time, and last the labelled shaping ablation: both bodies
-with the impact penalty of plugins/embody-impact-penalty (`pip install -e plugins/embody-impact-penalty`),
-never the paper's result, beside each body under the paper's reward. Nothing but the budget, the seed and
-the output folder is passed to `embody run`: what trains is what the presets say.
+with the impact penalty, then with the flight penalty, of plugins/embody-impact-penalty
+(`pip install -e plugins/embody-impact-penalty`), never the paper's result, beside each body under the paper's
+reward. Nothing but the budget, the seed and the output folder is passed to `embody run`: what trains is what
+the presets say.
 
 Rerunning the same command resumes: finished runs are skipped, an interrupted one resumes from its checkpoint,
 and the page is rewritten after every sweep (a seed's batch of `--jobs` runs), so partial results are there as
@@ -44,6 +45,7 @@ from embody.analysis.results import (
     seed_table,
     shaping_beside,
 )
+from embody.recipe_source import read_raw
 from embody.registry import registry
 from embody.rundir import RunDir
 from embody.sweep.benchmark import (
@@ -72,12 +74,15 @@ ABLATION_PRESETS = {
     SPRINGS_ONLY: "presets/state/ablations/springs_torque_hip.yaml",
 }
 PPO_PRESETS = {"passive": "presets/baselines/ppo_passive_walk.yaml", "torque": "presets/baselines/ppo_torque_walk.yaml"}
-# Does a penalty on hard landings soften the landings, and turn the torque model's hop into a walk? A shaped
-# reward: not the paper's result.
-SHAPED_BODY = {"passive, impact penalty": "passive", "torque, impact penalty": "torque"}
+# Does a penalty on hard landings, or on time in the air, turn the bound into a walk? Shaped rewards: not the
+# paper's result. Each sweep is one term on both bodies.
 SHAPING_PRESETS = {
-    name: f"plugins/embody-impact-penalty/recipes/{body}_walk_impact_state.yaml" for name, body in SHAPED_BODY.items()
+    "passive, impact penalty": "plugins/embody-impact-penalty/recipes/passive_walk_impact_state.yaml",
+    "torque, impact penalty": "plugins/embody-impact-penalty/recipes/torque_walk_impact_state.yaml",
+    "passive, flight penalty": "plugins/embody-impact-penalty/recipes/passive_walk_flight_state.yaml",
+    "torque, flight penalty": "plugins/embody-impact-penalty/recipes/torque_walk_flight_state.yaml",
 }
+SHAPED_BODY = {name: name.split(",")[0] for name in SHAPING_PRESETS}
 SECTIONS = {
     "walk": WALK_PRESETS,
     "run": RUN_PRESETS,
@@ -176,6 +181,18 @@ def _why(args: argparse.Namespace, walk: list[SeedRow]) -> list[str]:
     return lines or ["No walking seed has finished yet."]
 
 
+def _shaping_terms() -> str:
+    """The reward terms the shaped recipes add to their paper presets, with their settings, read from the recipe
+    files (no plugin needed to write the page)."""
+    terms: dict[str, str] = {}
+    for name, preset in SHAPING_PRESETS.items():
+        paper = read_raw(ROOT / WALK_PRESETS[SHAPED_BODY[name]])["rewards"]
+        for key, term in read_raw(ROOT / preset)["rewards"].items():
+            if key not in paper:
+                terms[key] = ", ".join(f"{k} {v}" for k, v in term.items() if k != "type")
+    return "; ".join(f"`{key}` ({settings})" for key, settings in terms.items())
+
+
 def _stalled(args: argparse.Namespace, ablations: list[SeedRow]) -> list[str]:
     """For each ablation seed that did not learn to move (fall or stand): its joint speeds against its servos'
     viscous limits, where a servo's damping may be what holds it."""
@@ -241,11 +258,12 @@ def write_page(
         "",
         *model_free_beside(walk, ppo, args.steps, args.ppo_steps),
         "",
-        "## Shaping ablation, not the paper's result: both bodies with an impact penalty (1.5 m/s)",
+        "## Shaping ablations, not the paper's result: both bodies with an extra reward term (1.5 m/s)",
         "",
-        "The paper's reward (r_v + r_h) plus −0.1 per body weight of a step's peak 10 ms vertical ground force above "
-        "2 BW (plugins/embody-impact-penalty). It asks whether the hard landings, and the torque model's hop, are the "
-        "reward's doing.",
+        "The paper's reward (r_v + r_h) plus one term of plugins/embody-impact-penalty, as the recipes set them: "
+        f"{_shaping_terms()}. `impact_penalty` charges each body weight of a step's peak 10 ms vertical ground force "
+        "above its threshold; `flight_penalty` charges a step's share of time with no foot loaded. They ask whether "
+        "the hard landings, and the hops, are the reward's doing.",
         "",
         seed_table(shaped) if shaped else "No shaping seed has finished yet.",
         "",

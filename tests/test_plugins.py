@@ -77,11 +77,9 @@ def test_builtins_register_through_the_hooks() -> None:
         reg.get("actuator", "servoo")
 
 
-def test_the_impact_penalty_plugin_charges_a_landing_by_its_ground_force(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    """plugins/embody-impact-penalty on the real model: the passive robot dropped 10 cm is charged, per control
-    step, the gait record's own peak 10 ms vGRF above the threshold, and nothing once it stands."""
+def _dropped(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, recipe_file: str) -> list:
+    """A recipe of plugins/embody-impact-penalty on the real passive model, dropped 10 cm with one action held
+    for 40 control steps (it lands and stands within 2 s): the steps."""
     import mujoco
 
     from embody.sim.simulation import Simulation
@@ -93,23 +91,45 @@ def test_the_impact_penalty_plugin_charges_a_landing_by_its_ground_force(
         cached.cache_clear()
     try:
         loaded = recipe.load(
-            ROOT / "plugins" / "embody-impact-penalty" / "recipes" / "passive_walk_impact_state.yaml",
-            ["control.reset_noise=0"],
+            ROOT / "plugins" / "embody-impact-penalty" / "recipes" / recipe_file, ["control.reset_noise=0"]
         )
         sim = Simulation(loaded)
         sim.reset()
         sim.data.qpos[sim.model.joint(sim.parts.root_z).qposadr[0]] += 0.10
         mujoco.mj_forward(sim.model, sim.data)
-        steps = [sim.step(1) for _ in range(40)]  # one action held: it lands and stands within 2 s
+        return [sim.step(1) for _ in range(40)]
     finally:
         for cached in (registry.registry, recipe.recipe_model):
             cached.cache_clear()
         sys.modules.pop("embody_impact_penalty", None)
+
+
+def _shaping(steps: list) -> np.ndarray:
+    """Each step's reward less the paper's r_v + r_h (w_v = 1 / (1.5 - 0.2), w_h = 1)."""
+    rv_rh = [sum(w * s.terms[t] for t, w in (("forward_velocity", 1 / 1.3), ("pelvis_height", 1.0))) for s in steps]
+    return np.array([s.reward for s in steps]) - np.array(rv_rh)
+
+
+def test_the_impact_penalty_plugin_charges_a_landing_by_its_ground_force(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Per control step, the gait record's own peak 10 ms vGRF above the threshold, and nothing once it stands."""
+    steps = _dropped(tmp_path, monkeypatch, "passive_walk_impact_state.yaml")
     peaks = np.array([s.diagnostics["grf"][2] for s in steps])
     terms = np.array([s.terms["impact_penalty"] for s in steps])
     np.testing.assert_allclose(terms, -np.maximum(0.0, peaks - 2.0))
     assert peaks.max() > 3.0 and terms.min() < -1.0  # the landing is charged
     assert np.all(terms[-10:] == 0.0) and np.allclose(peaks[-10:], 1.0, atol=0.2)  # standing is not
-    reward = [s.reward for s in steps]
-    rv_rh = [sum(w * s.terms[t] for t, w in (("forward_velocity", 1 / 1.3), ("pelvis_height", 1.0))) for s in steps]
-    np.testing.assert_allclose(np.array(reward) - np.array(rv_rh), 0.1 * terms, atol=1e-9)
+    np.testing.assert_allclose(_shaping(steps), 0.1 * terms, atol=1e-9)
+
+
+def test_the_flight_penalty_plugin_charges_the_time_in_the_air(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Per control step, the gait record's share of substeps with no foot loaded: a whole step in the fall, part
+    of a step while it lands and bounces, nothing once it stands."""
+    steps = _dropped(tmp_path, monkeypatch, "passive_walk_flight_state.yaml")
+    flight = np.array([s.diagnostics["flight"][0] for s in steps])
+    terms = np.array([s.terms["flight_penalty"] for s in steps])
+    np.testing.assert_allclose(terms, -flight)
+    assert terms[0] == -1.0 and np.any((terms > -1.0) & (terms < 0.0))  # in the air, then part of a step
+    assert np.all(terms[-20:] == 0.0)
+    np.testing.assert_allclose(_shaping(steps), 1.0 * terms, atol=1e-9)

@@ -47,7 +47,7 @@ SMALL = [
 def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     """Three walking seeds and two running seeds, each one sweep of both bodies, then the ablation grid's state twins
     (the SEA-hip plugin recipe among them) in sweeps of at most two, then PPO on both bodies at DreamerV2's budget,
-    then the impact-penalty plugin's two recipes; each with the budget and nothing else."""
+    then the shaping plugin's recipes, one sweep per term on both bodies; each with the budget and nothing else."""
     proc = subprocess.run(
         [sys.executable, "benchmarks/walk_from_state.py", "--dry-run", "--jobs", "2"],
         cwd=ROOT,
@@ -57,7 +57,19 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
         check=True,
     )
     commands = [line.split() for line in proc.stdout.splitlines()]
-    assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == ["0", "1", "2", "0", "1", "0", "0", "0", "0", "0"]
+    assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == [
+        "0",
+        "1",
+        "2",
+        "0",
+        "1",
+        "0",
+        "0",
+        "0",
+        "0",
+        "0",
+        "0",
+    ]
     recipes = [[a for a in cmd if a.endswith(".yaml")] for cmd in commands]
     assert (
         recipes[:5]
@@ -69,11 +81,13 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     grid = {*recipes[5], *recipes[6], *recipes[7]}
     assert grid == twins | {"plugins/embody-sea/recipes/passive_sea_hip_state.yaml"}
     assert recipes[8] == ["presets/baselines/ppo_passive_walk.yaml", "presets/baselines/ppo_torque_walk.yaml"]
-    shaped = [f"plugins/embody-impact-penalty/recipes/{b}_walk_impact_state.yaml" for b in ("passive", "torque")]
-    assert recipes[9] == shaped
+    for sweep, term in zip(recipes[9:], ("impact", "flight"), strict=True):
+        assert sweep == [
+            f"plugins/embody-impact-penalty/recipes/{b}_walk_{term}_state.yaml" for b in ("passive", "torque")
+        ]
     for cmd in commands:
         assert [a for a in cmd if a.startswith("--")] == ["--seeds", "--steps", "--jobs", "--out"], cmd
-    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 10
+    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 11
 
 
 def _small_benchmark(runs: Path, results: Path) -> subprocess.CompletedProcess[str]:

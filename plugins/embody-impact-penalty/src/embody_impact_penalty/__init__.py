@@ -1,5 +1,6 @@
-"""An example third-party embody plugin: the reward term `impact_penalty`, −(peak vertical ground force above a
-threshold), a shaping term against the hop that the paper's reward (r_v + r_h) alone lets an agent learn."""
+"""An example third-party embody plugin: two shaping terms against the hop that the paper's reward (r_v + r_h)
+alone lets an agent learn. `impact_penalty` charges hard landings, −(peak vertical ground force above a
+threshold); `flight_penalty` charges the time with no foot on the ground, which a walk never has."""
 
 from __future__ import annotations
 
@@ -30,7 +31,26 @@ class ImpactPenalty:
         return -max(0.0, state.peak_grf - self.threshold)
 
 
+class FlightPenaltyConfig(BaseModel):
+    """The reward lost by a control step spent wholly in the air."""
+
+    model_config = ConfigDict(extra="forbid")
+    type: Literal["flight_penalty"] = "flight_penalty"
+    weight: float = Field(1.0, ge=0, le=1e3, description="reward lost per control step with no foot loaded")
+
+
+class FlightPenalty:
+    """r_f = −(the step's share of physics substeps with no foot loaded); the recipe's weight scales it."""
+
+    def __init__(self, name: str, config: FlightPenaltyConfig) -> None:
+        self.name, self.weight = name, config.weight
+
+    def __call__(self, state: StepState) -> float:
+        return -state.flight
+
+
 @hookimpl
 def embody_register_rewards(register: Register) -> None:
-    """Register `impact_penalty`."""
+    """Register `impact_penalty` and `flight_penalty`."""
     register("impact_penalty", ImpactPenaltyConfig, ImpactPenalty)
+    register("flight_penalty", FlightPenaltyConfig, FlightPenalty)
