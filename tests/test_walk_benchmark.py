@@ -14,8 +14,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from conftest import ROOT, run_group
 
-ROOT = Path(__file__).resolve().parents[1]
 SMALL = [
     "--steps",
     "300",
@@ -93,7 +93,7 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
 def _small_benchmark(runs: Path, results: Path) -> subprocess.CompletedProcess[str]:
     cmd = [sys.executable, "benchmarks/walk_from_state.py", *SMALL, "--out", str(runs), "--results", str(results)]
     env = {**os.environ, "MUJOCO_GL": "egl"}
-    return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=900)
+    return run_group(cmd, timeout=900, cwd=ROOT, env=env)
 
 
 def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path: Path) -> None:
