@@ -136,8 +136,13 @@ class Simulation:
 
     def step(self, action: int) -> Step:
         """Hold `action` for one control step."""
+        return self.hold(self.composed.actions.control(action))
+
+    def hold(self, ctrl: np.ndarray) -> Step:
+        """Hold the control vector `ctrl` (one value per MuJoCo actuator) for one control step: the action
+        table's rows, or a control no action gives, such as every actuator off (embody.check.landing)."""
         m, d = self.model, self.data
-        d.ctrl[:] = self.composed.actions.control(action)
+        d.ctrl[:] = ctrl
         x0 = d.qpos[self._x]
         power = self._power
         before, damped = self.composed.before_substep, self._damped
