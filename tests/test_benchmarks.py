@@ -42,3 +42,19 @@ def test_learner_throughput_times_the_precision_auto_picks_and_profiles_a_real_u
     assert all(ops) and {"mm", "addmm"} <= {m.group(1) for m in ops}
     ms = [int(m.group(2)) for m in ops]
     assert ms == sorted(ms, reverse=True) and len(ms) == len({m.group(1) for m in ops}) > 10
+
+
+def test_landing_stiffness_prints_each_drop_and_a_softer_ground_lands_softer() -> None:
+    """The diagnostic as a user runs it, on the shipped ground and on a recipe override of it."""
+    script = str(BENCHMARKS / "diagnostics" / "landing_stiffness.py")
+    recipe = str(BENCHMARKS.parent / "presets" / "state" / "torque_walk.yaml")
+
+    def peaks(*sets: str) -> list[float]:
+        out = subprocess.run([sys.executable, script, recipe, *sets], capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stderr
+        rows = [line.split("|")[1:-1] for line in out.stdout.splitlines() if line.startswith("| torque_walk |")]
+        assert [r[1].strip() for r in rows] == ["0", "1", "2", "5", "10", "20", "30"]
+        return [float(r[3]) for r in rows]
+
+    shipped, soft = peaks(), peaks("--set", "terrain.timeconst=0.02", "--set", "terrain.dampratio=1")
+    assert 2.9 < shipped[2] < 3.3 and all(s < h for s, h in zip(soft[1:], shipped[1:], strict=True))

@@ -6,7 +6,7 @@ A share near 1 means the legs do not give within the window, so any gait on the 
 1 + 10.2 BW per m/s of downward speed, and the walking bar's 2.5 BW asks for touchdowns slower than about
 0.15 m/s (docs/physics.md).
 
-    python benchmarks/diagnostics/landing_stiffness.py [RECIPE ...]
+    python benchmarks/diagnostics/landing_stiffness.py [RECIPE ...] [--set terrain.timeconst=0.01 ...]
 """
 
 from __future__ import annotations
@@ -26,11 +26,12 @@ HEIGHTS = [0.0, 0.001, 0.002, 0.005, 0.01, 0.02, 0.03]  # [m] above the standing
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("recipes", nargs="*", type=Path, default=DEFAULT)
+    parser.add_argument("--set", action="append", default=[], help="a recipe override, e.g. a softer ground")
     args = parser.parse_args(argv)
     print("| recipe | drop (mm) | touchdown speed (m/s) | peak 10 ms vGRF (BW) | momentum stopped in 10 ms |")
     print("|---|---|---|---|---|")
     for path in args.recipes:
-        sim = Simulation(load(path, ["control.reset_noise=0", "observation={type: state}"]))
+        sim = Simulation(load(path, ["control.reset_noise=0", "observation={type: state}", *args.set]))
         for row in landings(sim, HEIGHTS):
             share = f"{row.stopped:.2f}" if row.touchdown_speed else "—"
             print(f"| {path.stem} | {row.height * 1e3:.0f} | {row.touchdown_speed:.2f} | {row.peak_bw:.2f} | {share} |")
