@@ -1,4 +1,4 @@
-"""How hard does each body land, whatever its gait? The articulated landing (embody.check.landing): the robot at
+"""How hard does each body land, whatever its gait? The articulated drop (embody.check.articulated_drop): the robot at
 its standing pose, every actuator off, dropped flat from a few mm to 3 cm; the peak 10 ms vertical ground force
 against the touchdown speed, and the share of the touchdown momentum the ground takes back within those 10 ms.
 
@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from embody.check.landing import landings
+from embody.check.articulated_drop import articulated_drops
 from embody.recipe import load
 from embody.sim.simulation import Simulation
 
@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|")
     for path in args.recipes:
         sim = Simulation(load(path, ["control.reset_noise=0", "observation={type: state}", *args.set]))
-        for row in landings(sim, HEIGHTS):
+        for row in articulated_drops(sim, HEIGHTS):
             share = f"{row.stopped:.2f}" if row.touchdown_speed else "—"
             print(f"| {path.stem} | {row.height * 1e3:.0f} | {row.touchdown_speed:.2f} | {row.peak_bw:.2f} | {share} |")
     return 0

@@ -140,7 +140,7 @@ class Simulation:
 
     def hold(self, ctrl: np.ndarray) -> Step:
         """Hold the control vector `ctrl` (one value per MuJoCo actuator) for one control step: the action
-        table's rows, or a control no action gives, such as every actuator off (embody.check.landing)."""
+        table's rows, or a control no action gives, such as every actuator off (embody.check.articulated_drop)."""
         m, d = self.model, self.data
         d.ctrl[:] = ctrl
         x0 = d.qpos[self._x]

@@ -1,4 +1,4 @@
-"""The articulated landing: the whole robot, every actuator off, dropped flat from its standing pose.
+"""The articulated drop: the whole robot, every actuator off, dropped flat from its standing pose.
 
 Unlike the rigid drop (embody.check.drop), the joints are free: the springs, wires, rotor armature and servo
 damping all take part, so this measures how much the legs give in the first 10 ms of a touchdown. The figure
@@ -20,7 +20,7 @@ GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
-class Landing:
+class ArticulatedDrop:
     """One drop: its height, touchdown speed and the peak 10 ms vertical ground force."""
 
     height: float  # [m] above the standing pose
@@ -33,7 +33,7 @@ class Landing:
         return (self.peak_bw - 1.0) * GRAVITY * FORCE_WINDOW_S / self.touchdown_speed
 
 
-def landings(sim: Simulation, heights: list[float], seconds: float = 0.3) -> list[Landing]:
+def articulated_drops(sim: Simulation, heights: list[float], seconds: float = 0.3) -> list[ArticulatedDrop]:
     """Drop the robot from each height with every actuator's control at zero (no action-table level) and record
     the largest peak 10 ms vertical ground force over `seconds` of landing. Leaves `sim` in its last drop."""
     zero = np.zeros(sim.model.nu)
@@ -45,5 +45,5 @@ def landings(sim: Simulation, heights: list[float], seconds: float = 0.3) -> lis
         mujoco.mj_forward(sim.model, sim.data)
         steps = round((seconds + np.sqrt(2 * h / GRAVITY)) / sim.control_dt)
         peak = max(float(sim.hold(zero).diagnostics["grf"][2]) for _ in range(max(1, steps)))
-        out.append(Landing(h, float(np.sqrt(2 * GRAVITY * h)), peak))
+        out.append(ArticulatedDrop(h, float(np.sqrt(2 * GRAVITY * h)), peak))
     return out
