@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import yaml
 from conftest import ROOT, run_group
 
 SMALL = [
@@ -127,6 +128,11 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
     hip_limit = re.compile(r"\| r \| hip \|.*\| \d+\.\d+, \d+\.\d+ \|")  # τ/c of a servo hip
     assert "`torque_walk_state/seed0`" in torque and hip_limit.search(torque) and not hip_limit.search(passive)
     assert (results / "walking" / "report.md").exists()  # embody analyze ran on both
+    # The shaping section names each extra term with the settings its recipe gives it, untrained or not.
+    shaping = page.split("## Shaping ablations")[1].split("\n## ")[0]
+    flight = yaml.safe_load((ROOT / "plugins/embody-impact-penalty/recipes/torque_walk_flight_state.yaml").read_text())
+    assert f"`flight_penalty` (weight {flight['rewards']['flight_penalty']['weight']})" in shaping
+    assert "`impact_penalty` (threshold" in shaping and "No shaping seed has finished yet." in shaping
     # Rerunning resumes: both runs are finished, so the sweep skips them and the page is written again.
     again = _small_benchmark(runs, results)
     assert again.returncode == 0 and "finished, skipped" in again.stdout, again.stdout[-2000:]
