@@ -58,19 +58,8 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
         check=True,
     )
     commands = [line.split() for line in proc.stdout.splitlines()]
-    assert [cmd[cmd.index("--seeds") + 1] for cmd in commands] == [
-        "0",
-        "1",
-        "2",
-        "0",
-        "1",
-        "0",
-        "0",
-        "0",
-        "0",
-        "0",
-        "0",
-    ]
+    seeds = [cmd[cmd.index("--seeds") + 1] for cmd in commands]
+    assert seeds == ["0", "1", "2", "0", "1"] + ["0"] * 6
     recipes = [[a for a in cmd if a.endswith(".yaml")] for cmd in commands]
     assert (
         recipes[:5]

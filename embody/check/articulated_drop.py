@@ -16,21 +16,16 @@ import numpy as np
 
 from embody.sim.simulation import FORCE_WINDOW_S, Simulation
 
-GRAVITY = 9.81
-
 
 @dataclass(frozen=True)
 class ArticulatedDrop:
-    """One drop: its height, touchdown speed and the peak 10 ms vertical ground force."""
+    """One drop: its height, touchdown speed, the peak 10 ms vertical ground force, and the share of the
+    touchdown momentum the ground takes back within that window (1 = all of it; NaN for a drop from rest)."""
 
     height: float  # [m] above the standing pose
     touchdown_speed: float  # [m/s] downward, sqrt(2 g h)
     peak_bw: float  # [body weights]
-
-    @property
-    def stopped(self) -> float:
-        """The share of the touchdown momentum the ground takes back within the peak window (1 = all of it)."""
-        return (self.peak_bw - 1.0) * GRAVITY * FORCE_WINDOW_S / self.touchdown_speed
+    stopped: float
 
 
 def articulated_drops(sim: Simulation, heights: list[float], seconds: float = 0.3) -> list[ArticulatedDrop]:
@@ -38,12 +33,15 @@ def articulated_drops(sim: Simulation, heights: list[float], seconds: float = 0.
     the largest peak 10 ms vertical ground force over `seconds` of landing. Leaves `sim` in its last drop."""
     zero = np.zeros(sim.model.nu)
     z = sim.model.joint(sim.parts.root_z).qposadr[0]
+    g = float(-sim.model.opt.gravity[2])
     out = []
     for h in heights:
         sim.reset()
         sim.data.qpos[z] += h
         mujoco.mj_forward(sim.model, sim.data)
-        steps = round((seconds + np.sqrt(2 * h / GRAVITY)) / sim.control_dt)
-        peak = max(float(sim.hold(zero).diagnostics["grf"][2]) for _ in range(max(1, steps)))
-        out.append(ArticulatedDrop(h, float(np.sqrt(2 * GRAVITY * h)), peak))
+        speed = float(np.sqrt(2 * g * h))
+        steps = max(1, round((seconds + speed / g) / sim.control_dt))
+        peak = max(float(sim.hold(zero).diagnostics["grf"][2]) for _ in range(steps))
+        stopped = (peak - 1.0) * g * FORCE_WINDOW_S / speed if speed else float("nan")
+        out.append(ArticulatedDrop(h, speed, peak, stopped))
     return out
