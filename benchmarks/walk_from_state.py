@@ -8,18 +8,18 @@ per body, and the issue's bars. The running presets follow with their own seeds,
 (presets/state/ablations/ and the SEA-hip recipe of plugins/embody-sea, which must be installed:
 `pip install -e plugins/embody-sea`), compared with the paper's two bodies in two sentences written from the
 numbers, then the model-free baseline (presets/baselines/: PPO on both paper bodies, at its own budget,
---ppo-steps) beside DreamerV2 with env steps and wall time, and last the labelled shaping ablation: both bodies
+--ppo-steps) beside DreamerV2 with env steps and wall time, then the labelled shaping ablation: both bodies
 with the impact penalty, then with the flight penalty, of plugins/embody-impact-penalty
 (`pip install -e plugins/embody-impact-penalty`), never the paper's result, beside each body under the paper's
-reward. Nothing but the budget, the seed and the output folder is passed to `embody run`: what trains is what
-the presets say.
+reward, and last both bodies on compliant sole pads (presets/state/ablations/*_sole_pad.yaml). Nothing but
+the budget, the seed and the output folder is passed to `embody run`: what trains is what the presets say.
 
 Rerunning the same command resumes: finished runs are skipped, an interrupted one resumes from its checkpoint,
 and the page is rewritten after every sweep (a seed's batch of `--jobs` runs), so partial results are there as
 soon as a batch finishes.
 
     python benchmarks/walk_from_state.py [--seeds 0 1 2] [--running-seeds 0 1] [--ablation-seeds 0] [--jobs 2]
-        [--ppo-seeds 0] [--shaping-seeds 0]
+        [--ppo-seeds 0] [--shaping-seeds 0] [--sole-seeds 0]
 """
 
 from __future__ import annotations
@@ -39,11 +39,11 @@ from embody.analysis.landings import landing_line
 from embody.analysis.results import (
     SeedRow,
     ablation_conclusion,
+    beside_paper,
     comparison_bars,
     model_free_beside,
     seed_row,
     seed_table,
-    shaping_beside,
 )
 from embody.recipe_source import read_raw
 from embody.registry import registry
@@ -83,12 +83,19 @@ SHAPING_PRESETS = {
     "torque, flight penalty": "plugins/embody-impact-penalty/recipes/torque_walk_flight_state.yaml",
 }
 SHAPED_BODY = {name: name.split(",")[0] for name in SHAPING_PRESETS}
+# Does compliance under the foot soften the landings? Both paper bodies on sole pads, the paper's reward.
+SOLE_PRESETS = {
+    "passive, sole pads": "presets/state/ablations/passive_sole_pad.yaml",
+    "torque, sole pads": "presets/state/ablations/torque_sole_pad.yaml",
+}
+SOLE_BODY = {name: name.split(",")[0] for name in SOLE_PRESETS}
 SECTIONS = {
     "walk": WALK_PRESETS,
     "run": RUN_PRESETS,
     "ablation": ABLATION_PRESETS,
     "ppo": PPO_PRESETS,
     "shaping": SHAPING_PRESETS,
+    "sole": SOLE_PRESETS,
 }
 WALL_BAR_MIN = 240  # the walking seeds' sweeps on the 2-core machine
 # The paper's energy per 25 s, mean ± sd over its trials: passive, then torque
@@ -193,6 +200,15 @@ def _shaping_terms() -> str:
     return "; ".join(f"`{key}` ({settings})" for key, settings in terms.items())
 
 
+def _sole_settings() -> str:
+    """The sole pads' settings, read from the first sole recipe (both bodies share them), with their units."""
+    passive = read_raw(ROOT / next(iter(SOLE_PRESETS.values())))["passive"].values()
+    sole = next(p for p in passive if p["type"] == "sole_pad")
+    units = {"stiffness": " N/m", "damping": " N·s/m", "travel": " m", "mass": " kg"}
+    said = {k: "/".join(v) if isinstance(v, list) else f"{v}{units.get(k, '')}" for k, v in sole.items()}
+    return ", ".join(f"{k} {v}" for k, v in said.items() if k != "type") + " per pad"
+
+
 def _stalled(args: argparse.Namespace, ablations: list[SeedRow]) -> list[str]:
     """For each ablation seed that did not learn to move (fall or stand): its joint speeds against its servos'
     viscous limits, where a servo's damping may be what holds it."""
@@ -214,7 +230,7 @@ def _stalled(args: argparse.Namespace, ablations: list[SeedRow]) -> list[str]:
 def write_page(
     args: argparse.Namespace, rows: dict[str, list[SeedRow]], walls: dict[str, float], why: list[str]
 ) -> Path:
-    walk, run, ablations, ppo, shaped = (rows[k] for k in ("walk", "run", "ablation", "ppo", "shaping"))
+    walk, run, ablations, ppo, shaped, soles = (rows[k] for k in ("walk", "run", "ablation", "ppo", "shaping", "sole"))
     page = args.results / "walking.md"
     lines = [
         "# Walking and running from state: the paper's comparison on a 2-core CPU",
@@ -252,6 +268,16 @@ def write_page(
         ablation_conclusion(walk, ablations, springs_only=SPRINGS_ONLY, backdrivable_only=BACKDRIVABLE_ONLY),
         "",
         *_stalled(args, ablations),
+        "## Compliant soles, beyond the paper: both bodies on sole pads (1.5 m/s)",
+        "",
+        f"The paper's bodies and reward, each foot segment's contact on a sprung pad (`sole_pad`: {_sole_settings()}"
+        "), where the paper's feet are rigid. It asks whether compliance under the foot brings the landings toward "
+        "the 2.5 BW bar (docs/physics.md has the pads' articulated drop).",
+        "",
+        seed_table(soles) if soles else "No sole-pad seed has finished yet.",
+        "",
+        *beside_paper(walk, soles, SOLE_BODY, "the paper's rigid feet"),
+        "",
         f"## Model-free baseline: PPO on the same bodies ({args.ppo_steps:,} env steps per run)",
         "",
         seed_table(ppo) if ppo else "No PPO seed has finished yet.",
@@ -267,7 +293,7 @@ def write_page(
         "",
         seed_table(shaped) if shaped else "No shaping seed has finished yet.",
         "",
-        *shaping_beside(walk, shaped, SHAPED_BODY),
+        *beside_paper(walk, shaped, SHAPED_BODY, "the paper's reward"),
         "",
         "## Figures",
         "",
@@ -288,6 +314,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ablation-seeds", type=int, nargs="*", default=[0], help="seeds of the ablation grid")
     parser.add_argument("--ppo-seeds", type=int, nargs="*", default=[0], help="seeds of the PPO baseline")
     parser.add_argument("--shaping-seeds", type=int, nargs="*", default=[0], help="seeds of the shaping ablation")
+    parser.add_argument("--sole-seeds", type=int, nargs="*", default=[0], help="seeds of the sole-pad ablation")
     parser.add_argument(
         "--ppo-steps",
         type=int,
@@ -307,6 +334,7 @@ def main(argv: list[str] | None = None) -> int:
         "ablation": args.ablation_seeds,
         "ppo": args.ppo_seeds,
         "shaping": args.shaping_seeds,
+        "sole": args.sole_seeds,
     }
     plan = [(sec, s, batch) for sec in SECTIONS for s in seeds[sec] for batch in _batches(sec, max(1, args.jobs))]
     if args.dry_run:

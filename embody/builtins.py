@@ -8,6 +8,7 @@ from embody.actuators.servo import ServoConfig, make_servo
 from embody.bodies.planar_biped import PlanarBipedConfig, make_planar_biped
 from embody.hookspecs import Register, hookimpl
 from embody.passive.joint_spring import JointSpringConfig, make_joint_spring
+from embody.passive.sole_pad import SolePadConfig, make_sole_pad
 from embody.rewards.forward_velocity import ForwardVelocityConfig, make_forward_velocity
 from embody.rewards.pelvis_height import PelvisHeightConfig, make_pelvis_height
 from embody.terrains.slope import SlopeConfig, make_slope
@@ -29,8 +30,9 @@ def embody_register_actuators(register: Register) -> None:
 
 @hookimpl
 def embody_register_passive(register: Register) -> None:
-    """Passive elements: joint springs."""
+    """Passive elements: joint springs and sole pads."""
     register("joint_spring", JointSpringConfig, make_joint_spring)
+    register("sole_pad", SolePadConfig, make_sole_pad)
 
 
 @hookimpl

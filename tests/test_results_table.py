@@ -6,10 +6,10 @@ from embody.analysis.results import (
     BARS,
     SeedRow,
     ablation_conclusion,
+    beside_paper,
     comparison_bars,
     model_free_beside,
     seed_table,
-    shaping_beside,
 )
 
 WALKING = {
@@ -106,9 +106,9 @@ def test_the_model_free_baseline_is_put_beside_dreamer_per_body() -> None:
 def test_a_shaped_recipe_is_put_beside_the_paper_body_it_extends() -> None:
     walk = [row("torque", 0, label="hop", alternation=0.02, grf_median=22.0), row("passive", 0, label="run")]
     shaped = [row("torque, impact penalty", 0, label="walk", alternation=0.9, grf_median=2.1, energy_kj=30.0)]
-    lines = shaping_beside(walk, shaped, {"torque, impact penalty": "torque"})
+    lines = beside_paper(walk, shaped, {"torque, impact penalty": "torque"}, "the paper's reward")
     assert lines == [
         "- torque, impact penalty: walk, alternation 0.90, peak vGRF median 2.1 BW, 30.0 kJ; the paper's reward on "
         "the same body: hop, alternation 0.02, peak vGRF median 22.0 BW, 20.0 kJ."
     ]
-    assert shaping_beside(walk, [], {"torque, impact penalty": "torque"}) == []  # nothing trained yet
+    assert beside_paper(walk, [], {"torque, impact penalty": "torque"}, "the paper's reward") == []  # none trained

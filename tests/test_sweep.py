@@ -29,6 +29,6 @@ def test_grid_points_rename_the_runs() -> None:
 def test_dry_run_and_bad_grid(capsys: pytest.CaptureFixture[str]) -> None:
     sweep = str(PRESETS / "sweeps" / "ablations.yaml")
     assert main(["sweep", sweep, "--seeds", "0", "--dry-run"]) == 0
-    assert capsys.readouterr().out.count("embody run") == 8  # 4 ablations x 2 target speeds
+    assert capsys.readouterr().out.count("embody run") == 12  # 6 ablations x 2 target speeds
     assert main(["sweep", sweep, "--grid", "rewards.forward_velocity.target"]) == 2
     assert "expected KEY=V1,V2" in capsys.readouterr().err

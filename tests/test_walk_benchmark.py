@@ -26,6 +26,7 @@ SMALL = [
     "--ablation-seeds",
     "--ppo-seeds",
     "--shaping-seeds",
+    "--sole-seeds",
     "--set",
     "train.train_ratio=8",
     "--set",
@@ -48,7 +49,8 @@ SMALL = [
 def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     """Three walking seeds and two running seeds, each one sweep of both bodies, then the ablation grid's state twins
     (the SEA-hip plugin recipe among them) in sweeps of at most two, then PPO on both bodies at DreamerV2's budget,
-    then the shaping plugin's recipes, one sweep per term on both bodies; each with the budget and nothing else."""
+    then the shaping plugin's recipes, one sweep per term on both bodies, then both bodies on sole pads; each with
+    the budget and nothing else."""
     proc = subprocess.run(
         [sys.executable, "benchmarks/walk_from_state.py", "--dry-run", "--jobs", "2"],
         cwd=ROOT,
@@ -59,25 +61,27 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     )
     commands = [line.split() for line in proc.stdout.splitlines()]
     seeds = [cmd[cmd.index("--seeds") + 1] for cmd in commands]
-    assert seeds == ["0", "1", "2", "0", "1"] + ["0"] * 6
+    assert seeds == ["0", "1", "2", "0", "1"] + ["0"] * 7
     recipes = [[a for a in cmd if a.endswith(".yaml")] for cmd in commands]
     assert (
         recipes[:5]
         == [["presets/state/passive_walk.yaml", "presets/state/torque_walk.yaml"]] * 3
         + [["presets/state/passive_run.yaml", "presets/state/torque_run.yaml"]] * 2
     )
-    twins = {f"presets/state/ablations/{p.name}" for p in (ROOT / "presets" / "ablations").glob("*.yaml")}
+    ablations = (ROOT / "presets" / "ablations").glob("*.yaml")
+    twins = {f"presets/state/ablations/{p.name}" for p in ablations if not p.stem.endswith("_sole_pad")}
     assert [len(r) for r in recipes[5:8]] == [2, 2, 1]
     grid = {*recipes[5], *recipes[6], *recipes[7]}
     assert grid == twins | {"plugins/embody-sea/recipes/passive_sea_hip_state.yaml"}
     assert recipes[8] == ["presets/baselines/ppo_passive_walk.yaml", "presets/baselines/ppo_torque_walk.yaml"]
-    for sweep, term in zip(recipes[9:], ("impact", "flight"), strict=True):
+    for sweep, term in zip(recipes[9:11], ("impact", "flight"), strict=True):
         assert sweep == [
             f"plugins/embody-impact-penalty/recipes/{b}_walk_{term}_state.yaml" for b in ("passive", "torque")
         ]
+    assert recipes[11] == [f"presets/state/ablations/{b}_sole_pad.yaml" for b in ("passive", "torque")]
     for cmd in commands:
         assert [a for a in cmd if a.startswith("--")] == ["--seeds", "--steps", "--jobs", "--out"], cmd
-    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 11
+    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 12
 
 
 def _small_benchmark(runs: Path, results: Path) -> subprocess.CompletedProcess[str]:
@@ -122,6 +126,9 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
     flight = yaml.safe_load((ROOT / "plugins/embody-impact-penalty/recipes/torque_walk_flight_state.yaml").read_text())
     assert f"`flight_penalty` (weight {flight['rewards']['flight_penalty']['weight']})" in shaping
     assert "`impact_penalty` (threshold" in shaping and "No shaping seed has finished yet." in shaping
+    sole = yaml.safe_load((ROOT / "presets/ablations/passive_sole_pad.yaml").read_text())["passive"]["sole"]
+    soles = page.split("## Compliant soles")[1].split("\n## ")[0]
+    assert f"stiffness {sole['stiffness']} N/m" in soles and "No sole-pad seed has finished yet." in soles
     # Rerunning resumes: both runs are finished, so the sweep skips them and the page is written again.
     again = _small_benchmark(runs, results)
     assert again.returncode == 0 and "finished, skipped" in again.stdout, again.stdout[-2000:]

@@ -230,13 +230,14 @@ def model_free_beside(walk: list[SeedRow], ppo: list[SeedRow], steps: int, ppo_s
     return lines
 
 
-def shaping_beside(walk: list[SeedRow], shaped: list[SeedRow], base: dict[str, str]) -> list[str]:
-    """Per shaped recipe, its seed means beside the paper body it extends (`base`: row body -> paper body): gait
-    labels, alternation, peak vertical ground force and energy, so the page says whether the extra term changed
-    the gait or only the number."""
+def beside_paper(walk: list[SeedRow], rows: list[SeedRow], base: dict[str, str], paper_is: str) -> list[str]:
+    """Per variant recipe, its seed means beside the paper body it extends (`base`: row body -> paper body, and
+    `paper_is` says what the paper body has that the variant changes, e.g. "the paper's reward"): gait labels,
+    alternation, peak vertical ground force and energy, so the page says whether the change moved the gait or
+    only the number."""
     lines = []
     for name, body in base.items():
-        mine, paper = [r for r in shaped if r.body == name], [r for r in walk if r.body == body]
+        mine, paper = [r for r in rows if r.body == name], [r for r in walk if r.body == body]
         if not (mine and paper):
             continue
 
@@ -247,5 +248,5 @@ def shaping_beside(walk: list[SeedRow], shaped: list[SeedRow], base: dict[str, s
             )
             return f"{labels}, alternation {alternation:.2f}, peak vGRF median {grf:.1f} BW, {energy:.1f} kJ"
 
-        lines.append(f"- {name}: {said(mine)}; the paper's reward on the same body: {said(paper)}.")
+        lines.append(f"- {name}: {said(mine)}; {paper_is} on the same body: {said(paper)}.")
     return lines
