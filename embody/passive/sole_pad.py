@@ -47,7 +47,7 @@ class SolePadConfig(ComponentConfig):
     damping: float = Field(0.0, ge=0, le=1e4, description="per pad [N·s/m]")
     travel: float = Field(gt=0, le=0.1, description="compression at which the pad bottoms out [m]")
     # A contact's stiffness follows the effective mass it touches, so a lighter pad sinks further into the ground:
-    # under random actions (embody check) 5 g pads sank up to 9.0 mm, 20 g ones 4.8 mm, rigid feet 3.9 mm.
+    # under random actions (embody check, passive body) 5 g pads sank up to 7.9 mm, 20 g ones 5.8, rigid feet 4.0.
     mass: float = Field(0.02, gt=0, le=1, description="each pad's share of its segment's mass [kg]")
 
 
