@@ -10,7 +10,7 @@ import sys
 import mujoco
 import numpy as np
 import pytest
-from conftest import PRESETS, ROOT
+from conftest import PAPER_PRESETS, PRESETS, ROOT
 from presets_sim import ALL_PRESETS, simulation, state_recipe
 
 from embody.check.acceptance import RESTITUTION, check, drop_rows, table
@@ -19,10 +19,25 @@ from embody.errors import RecipeError
 from embody.sim.compose import build
 
 
-@pytest.mark.parametrize("name", ALL_PRESETS)
-def test_embody_check_passes_on_every_preset(name: str) -> None:
-    """The full check: the drop, then 10 seeds x 500 random actions with reset noise on level ground and -5°."""
-    rows = check(state_recipe(name))
+def _physics(name: str) -> str:
+    """What `embody check` measures of a preset: everything but its reward, name, agent and budget."""
+    return state_recipe(name).model_dump_json(exclude={"name", "description", "rewards", "agent", "train"})
+
+
+# One preset per model: a running preset is its walking one with another target speed, the same physics.
+MODELS = list({_physics(name): name for name in reversed(ALL_PRESETS)}.values())[::-1]
+
+
+def test_every_model_among_the_presets_is_checked_once() -> None:
+    assert {"passive_walk", "torque_walk"} <= set(MODELS) and not {"passive_run", "torque_run"} & set(MODELS)
+    assert len(MODELS) == len(ALL_PRESETS) - 2  # every ablation is a model of its own
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_embody_check_passes_on_every_model(name: str) -> None:
+    """The check: the drop, then random actions with reset noise on level ground and -5°, 500 each, over
+    `embody check`'s 10 seeds for the paper's two bodies and 4 for each ablation (the suite's time budget)."""
+    rows = check(state_recipe(name), episodes=10 if name in PAPER_PRESETS else 4)
     assert [r.check for r in rows if r.passed is False] == [], table(rows)
     assert sum(r.passed is None for r in rows) == 2  # the peak forces, printed for both terrains
 

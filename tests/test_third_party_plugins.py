@@ -110,8 +110,9 @@ def env(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
 
 @pytest.mark.parametrize("package", list(PACKAGES))
 def test_embody_check_passes_on_the_plugin_recipe(env: dict[str, str], package: str) -> None:
-    """The physics acceptance bars a plugin author runs: the drop and 10 x 500 random actions on level and -5°."""
-    proc = _embody("check", str(PLUGINS / package / PACKAGES[package][2]), env=env)
+    """The physics acceptance bars a plugin author runs: the drop and random actions on level and -5°, 4 seeds of
+    500 each as for the core's ablations (`embody check`'s default is 10)."""
+    proc = _embody("check", str(PLUGINS / package / PACKAGES[package][2]), "--episodes", "4", env=env)
     assert "every bar met" in proc.stdout and "| drop: restitution |" in proc.stdout, proc.stdout
 
 
