@@ -24,8 +24,11 @@ def _physics(name: str) -> str:
     return state_recipe(name).model_dump_json(exclude={"name", "description", "rewards", "agent", "train"})
 
 
-# One preset per model: a running preset is its walking one with another target speed, the same physics.
-MODELS = list({_physics(name): name for name in reversed(ALL_PRESETS)}.values())[::-1]
+# One preset per model, the first of each: a running preset is its walking one with another target speed.
+FIRST_OF_MODEL: dict[str, str] = {}
+for _name in ALL_PRESETS:
+    FIRST_OF_MODEL.setdefault(_physics(_name), _name)
+MODELS = list(FIRST_OF_MODEL.values())
 
 
 def test_every_model_among_the_presets_is_checked_once() -> None:
