@@ -74,13 +74,15 @@ ABLATION_PRESETS = {
     SPRINGS_ONLY: "presets/state/ablations/springs_torque_hip.yaml",
 }
 PPO_PRESETS = {"passive": "presets/baselines/ppo_passive_walk.yaml", "torque": "presets/baselines/ppo_torque_walk.yaml"}
-# Does a penalty on hard landings, or on time in the air, turn the bound into a walk? Shaped rewards: not the
-# paper's result. Each sweep is one term on both bodies.
+# Does a penalty on hard landings, on time in the air, or on standing on one foot turn the bound into a walk?
+# Shaped rewards: not the paper's result. Each sweep is one term on both bodies.
 SHAPING_PRESETS = {
     "passive, impact penalty": "plugins/embody-impact-penalty/recipes/passive_walk_impact_state.yaml",
     "torque, impact penalty": "plugins/embody-impact-penalty/recipes/torque_walk_impact_state.yaml",
     "passive, flight penalty": "plugins/embody-impact-penalty/recipes/passive_walk_flight_state.yaml",
     "torque, flight penalty": "plugins/embody-impact-penalty/recipes/torque_walk_flight_state.yaml",
+    "passive, support balance": "plugins/embody-impact-penalty/recipes/passive_walk_balance_state.yaml",
+    "torque, support balance": "plugins/embody-impact-penalty/recipes/torque_walk_balance_state.yaml",
 }
 SHAPED_BODY = {name: name.split(",")[0] for name in SHAPING_PRESETS}
 # Does compliance under the foot soften the landings? Both paper bodies on sole pads, the paper's reward.
@@ -288,7 +290,8 @@ def write_page(
         "",
         "The paper's reward (r_v + r_h) plus one term of plugins/embody-impact-penalty, as the recipes set them: "
         f"{_shaping_terms()}. `impact_penalty` charges each body weight of a step's peak 10 ms vertical ground force "
-        "above its threshold; `flight_penalty` charges a step's share of time with no foot loaded. They ask whether "
+        "above its threshold; `flight_penalty` charges a step's share of time with no foot loaded; `support_balance` "
+        "charges a gait that loads one foot only (1 s moving averages of each foot's loaded share). They ask whether "
         "the hard landings, and the hops, are the reward's doing.",
         "",
         seed_table(shaped) if shaped else "No shaping seed has finished yet.",

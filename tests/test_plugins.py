@@ -77,9 +77,9 @@ def test_builtins_register_through_the_hooks() -> None:
         reg.get("actuator", "servoo")
 
 
-def _dropped(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, recipe_file: str) -> list:
+def _dropped(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, recipe_file: str, action: int = 1) -> list:
     """A recipe of plugins/embody-impact-penalty on the real passive model, dropped 10 cm with one action held
-    for 40 control steps (it lands and stands within 2 s): the steps."""
+    for 40 control steps (it lands and stands within 2 s; on one foot with action 1, on both with 2): the steps."""
     import mujoco
 
     from embody.sim.simulation import Simulation
@@ -97,7 +97,7 @@ def _dropped(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, recipe_file: str) 
         sim.reset()
         sim.data.qpos[sim.model.joint(sim.parts.root_z).qposadr[0]] += 0.10
         mujoco.mj_forward(sim.model, sim.data)
-        return [sim.step(1) for _ in range(40)]
+        return [sim.step(action) for _ in range(40)]
     finally:
         for cached in (registry.registry, recipe.recipe_model):
             cached.cache_clear()
@@ -133,3 +133,40 @@ def test_the_flight_penalty_plugin_charges_the_time_in_the_air(tmp_path: Path, m
     assert terms[0] == -1.0 and np.any((terms > -1.0) & (terms < 0.0))  # in the air, then part of a step
     assert np.all(terms[-20:] == 0.0)
     np.testing.assert_allclose(_shaping(steps), 1.0 * terms, atol=1e-9)
+
+
+def test_the_support_balance_plugin_charges_a_gait_on_one_foot(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """On the real model: each step's term is the moving averages of the gait record's own foot loads, restarted
+    with the episode; standing on one foot costs the full weight, on both almost nothing. Fed by hand: a hop on
+    one foot costs the full weight, an alternating gait little."""
+    for action, loaded, cost in ((1, [1.0, 0.0], -1.0), (2, [1.0, 1.0], 0.0)):
+        site = tmp_path / f"action{action}"
+        site.mkdir()
+        steps = _dropped(site, monkeypatch, "passive_walk_balance_state.yaml", action)
+        loads = np.array([s.diagnostics["foot_load"] for s in steps])
+        mean, expected = loads[0], []
+        for k, load in enumerate(loads):
+            mean = load if k == 0 else mean + (load - mean) / 20
+            expected.append(-abs(mean[0] - mean[1]) / max(mean.sum(), 0.1))
+        terms = np.array([s.terms["support_balance"] for s in steps])
+        np.testing.assert_allclose(terms, expected, atol=1e-12)
+        np.testing.assert_allclose(loads[-1], loaded)
+        assert terms[-1] == pytest.approx(cost, abs=0.02)
+        np.testing.assert_allclose(_shaping(steps), 0.5 * terms, atol=1e-9)
+
+    from embody_impact_penalty import SupportBalance, SupportBalanceConfig
+
+    from embody.rewards.base import StepState
+
+    def episode(loads: list[tuple[float, float]]) -> list[float]:
+        return [term(StepState(x=0.0, z=0.8, xdot=1.5, foot_load=load, step=k + 1)) for k, load in enumerate(loads)]
+
+    term = SupportBalance("support_balance", SupportBalanceConfig())
+    hop = episode([(float(k % 8 < 2), 0.0) for k in range(200)])  # in the air 3/4 of the time, as the hops are
+    assert hop[-1] == pytest.approx(-1.0)
+    alternating = episode([(float(k % 8 < 4), float(k % 8 >= 4)) for k in range(200)])
+    # Each foot 200 ms in turn, as the runs' 400 ms strides: a ripple about a small mean
+    assert np.mean(alternating[40:]) > -0.15 and min(alternating[40:]) > -0.25
+    assert alternating[0] == -1.0  # one foot down at the first step
+    assert episode([(0.5, 0.5)])[0] == 0.0  # a new episode forgets the last
+    sys.modules.pop("embody_impact_penalty", None)

@@ -61,7 +61,7 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     )
     commands = [line.split() for line in proc.stdout.splitlines()]
     seeds = [cmd[cmd.index("--seeds") + 1] for cmd in commands]
-    assert seeds == ["0", "1", "2", "0", "1"] + ["0"] * 7
+    assert seeds == ["0", "1", "2", "0", "1"] + ["0"] * 8
     recipes = [[a for a in cmd if a.endswith(".yaml")] for cmd in commands]
     assert (
         recipes[:5]
@@ -74,14 +74,14 @@ def test_the_benchmark_passes_no_agent_or_train_override() -> None:
     grid = {*recipes[5], *recipes[6], *recipes[7]}
     assert grid == twins | {"plugins/embody-sea/recipes/passive_sea_hip_state.yaml"}
     assert recipes[8] == ["presets/baselines/ppo_passive_walk.yaml", "presets/baselines/ppo_torque_walk.yaml"]
-    for sweep, term in zip(recipes[9:11], ("impact", "flight"), strict=True):
+    for sweep, term in zip(recipes[9:12], ("impact", "flight", "balance"), strict=True):
         assert sweep == [
             f"plugins/embody-impact-penalty/recipes/{b}_walk_{term}_state.yaml" for b in ("passive", "torque")
         ]
-    assert recipes[11] == [f"presets/state/ablations/{b}_sole_pad.yaml" for b in ("passive", "torque")]
+    assert recipes[12] == [f"presets/state/ablations/{b}_sole_pad.yaml" for b in ("passive", "torque")]
     for cmd in commands:
         assert [a for a in cmd if a.startswith("--")] == ["--seeds", "--steps", "--jobs", "--out"], cmd
-    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 12
+    assert [cmd[cmd.index("--steps") + 1] for cmd in commands] == ["100000"] * 13
 
 
 def _small_benchmark(runs: Path, results: Path) -> subprocess.CompletedProcess[str]:
@@ -126,6 +126,7 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
     flight = yaml.safe_load((ROOT / "plugins/embody-impact-penalty/recipes/torque_walk_flight_state.yaml").read_text())
     assert f"`flight_penalty` (weight {flight['rewards']['flight_penalty']['weight']})" in shaping
     assert "`impact_penalty` (threshold" in shaping and "No shaping seed has finished yet." in shaping
+    assert "`support_balance` (window_steps 20, weight 0.5)" in shaping
     sole = yaml.safe_load((ROOT / "presets/ablations/passive_sole_pad.yaml").read_text())["passive"]["sole"]
     soles = page.split("## Compliant soles")[1].split("\n## ")[0]
     assert f"stiffness {sole['stiffness']} N/m" in soles and "No sole-pad seed has finished yet." in soles

@@ -13,8 +13,10 @@ class StepState:
     x and xdot are along the world horizontal; xdot is the step's mean velocity (Δx / control dt), and z is the
     pelvis height above the ground directly below it, so the same threshold works on a slope. work is the
     actuators' Σ|P|·dt over the step [J], for energy-aware terms; peak_grf the step's largest 10 ms moving
-    average of the vertical ground force on the body [body weights] and flight the share of its substeps with no
-    foot loaded, for gait-aware terms (the same figures the gait record keeps).
+    average of the vertical ground force on the body [body weights], flight the share of its substeps with no
+    foot loaded and foot_load each foot's loaded share (right first), for gait-aware terms (the same figures the
+    gait record keeps). step counts the episode's control steps (1 for the first), so a term with memory of
+    earlier steps knows when an episode begins.
     """
 
     x: float
@@ -23,6 +25,8 @@ class StepState:
     work: float = 0.0
     peak_grf: float = 0.0
     flight: float = 0.0
+    foot_load: tuple[float, ...] = ()
+    step: int = 0
 
 
 class RewardTerm(Protocol):

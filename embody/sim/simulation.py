@@ -171,6 +171,8 @@ class Simulation:
             work=float(work_abs.sum()),
             peak_grf=float(gait["grf"][2]),
             flight=float(gait["flight"][0]),
+            foot_load=tuple(float(v) for v in gait["foot_load"]),
+            step=self.t,
         )
         reward, terms = weighted_sum(self.composed.rewards, state)
         control = self.recipe.control

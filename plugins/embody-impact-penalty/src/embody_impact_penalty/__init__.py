@@ -1,6 +1,7 @@
-"""An example third-party embody plugin: two shaping terms against the hop that the paper's reward (r_v + r_h)
+"""An example third-party embody plugin: three shaping terms against the hop that the paper's reward (r_v + r_h)
 alone lets an agent learn. `impact_penalty` charges hard landings, −(peak vertical ground force above a
-threshold); `flight_penalty` charges the time with no foot on the ground, which a walk never has."""
+threshold); `flight_penalty` charges the time with no foot on the ground, which a walk never has;
+`support_balance` charges a gait that stands on one foot, which any walk or run shares between the two."""
 
 from __future__ import annotations
 
@@ -49,8 +50,36 @@ class FlightPenalty:
         return -state.flight
 
 
+class SupportBalanceConfig(BaseModel):
+    """How many control steps the feet's loaded shares are averaged over, and the reward lost by a one-foot gait."""
+
+    model_config = ConfigDict(extra="forbid")
+    type: Literal["support_balance"] = "support_balance"
+    window_steps: int = Field(20, ge=1, le=10_000, description="control steps of the moving averages (20: 1 s)")
+    weight: float = Field(0.5, ge=0, le=1e3, description="reward lost per control step by a gait on one foot")
+
+
+class SupportBalance:
+    """r_b = −|ē_r − ē_l| / max(ē_r + ē_l, 0.1), where ē is each foot's loaded share in exponential moving averages
+    over ``window_steps`` (reset to the episode's first step): −1 for a hop on one foot, 0 for a gait that loads both
+    feet alike, and little while neither foot carries much (the floor keeps a fall or a flight from counting)."""
+
+    def __init__(self, name: str, config: SupportBalanceConfig) -> None:
+        self.name, self.weight, self.rate = name, config.weight, 1.0 / config.window_steps
+        self.mean: list[float] = []
+
+    def __call__(self, state: StepState) -> float:
+        if state.step <= 1 or len(self.mean) != len(state.foot_load):
+            self.mean = list(state.foot_load)
+        else:
+            self.mean = [m + self.rate * (load - m) for m, load in zip(self.mean, state.foot_load, strict=True)]
+        right, left = self.mean
+        return -abs(right - left) / max(right + left, 0.1)
+
+
 @hookimpl
 def embody_register_rewards(register: Register) -> None:
-    """Register `impact_penalty` and `flight_penalty`."""
+    """Register `impact_penalty`, `flight_penalty` and `support_balance`."""
     register("impact_penalty", ImpactPenaltyConfig, ImpactPenalty)
     register("flight_penalty", FlightPenaltyConfig, FlightPenalty)
+    register("support_balance", SupportBalanceConfig, SupportBalance)
