@@ -9,7 +9,7 @@ per body, and the issue's bars. The running presets follow with their own seeds,
 `pip install -e plugins/embody-sea`), compared with the paper's two bodies in two sentences written from the
 numbers, then the model-free baseline (presets/baselines/: PPO on both paper bodies, at its own budget,
 --ppo-steps) beside DreamerV2 with env steps and wall time, then the labelled shaping ablation: both bodies
-with the impact penalty, then with the flight penalty, of plugins/embody-impact-penalty
+with the impact penalty, then the flight penalty, then the support balance, of plugins/embody-impact-penalty
 (`pip install -e plugins/embody-impact-penalty`), never the paper's result, beside each body under the paper's
 reward, and last both bodies on compliant sole pads (presets/state/ablations/*_sole_pad.yaml). Nothing but
 the budget, the seed and the output folder is passed to `embody run`: what trains is what the presets say.
@@ -31,6 +31,7 @@ import signal
 import subprocess
 import sys
 import time
+from functools import cache
 from pathlib import Path
 
 from embody.analysis.gait import FALL, LABEL_RULE, STAND
@@ -45,9 +46,12 @@ from embody.analysis.results import (
     seed_row,
     seed_table,
 )
+from embody.check.swing import Swing, hung_swing
+from embody.recipe import load
 from embody.recipe_source import read_raw
 from embody.registry import registry
 from embody.rundir import RunDir
+from embody.sim.simulation import Simulation
 from embody.sweep.benchmark import (
     EVAL_EPISODES,
     analyze,
@@ -157,10 +161,26 @@ def _joint_speeds(args: argparse.Namespace, run: RunDir) -> str:
     return joint_speed_table(run.path).replace(str(run.path), f"`{run.path.relative_to(args.out)}`")
 
 
+@cache
+def _swing_line(preset: str, sets: tuple[str, ...]) -> str:
+    """How long the body's fastest rows take to fold the knee 0.6 rad and unfold it, and to bring the ankle back
+    from a 0.1 rad push-off, hung by the pelvis (embody.check.swing): what a swing phase can fit. Once per preset."""
+    sim = Simulation(load(ROOT / preset, ["control.reset_noise=0", "observation={type: state}", *sets]))
+
+    def took(swing: Swing | None) -> str:
+        return f"{swing.total_s:.2f} s" if swing and swing.total_s else "more than 2 s"
+
+    knee, ankle = hung_swing(sim, "knee", "flexion", 0.6), hung_swing(sim, "ankle", "plantarflexion", 0.1)
+    return (
+        "Hung by the pelvis (`benchmarks/diagnostics/swing_time.py`), its fastest action rows fold the knee 0.6 rad "
+        f"and unfold it in {took(knee)}, and bring the ankle back from a 0.1 rad push-off in {took(ankle)}."
+    )
+
+
 def _why(args: argparse.Namespace, walk: list[SeedRow]) -> list[str]:
     """For each walking body's first finished seed: its joint speeds against the servos' viscous limits
-    (`embody analyze --joint-speeds`), where its energy went (actuators, joint dampers, wire dampers) and what
-    stops it at its landings (`embody analyze --landings`)."""
+    (`embody analyze --joint-speeds`), how fast its leg can swing, where its energy went (actuators, joint
+    dampers, wire dampers) and what stops it at its landings (`embody analyze --landings`)."""
     lines = []
     for body, preset in WALK_PRESETS.items():
         mine = [r for r in walk if r.body == body]
@@ -175,6 +195,8 @@ def _why(args: argparse.Namespace, walk: list[SeedRow]) -> list[str]:
             f"{v['damped_joint_kj']:.1f} kJ and the wire dampers {v['damped_wire_kj']:.1f} kJ.",
             "",
             _joint_speeds(args, run),
+            "",
+            _swing_line(preset, tuple(args.set)),
             "",
             landing_line(run.path, f"Landings (`embody analyze --landings`), {body} seed {row.seed}"),
             "",

@@ -29,3 +29,18 @@ def test_projection_is_deterministic_subsampled_and_coloured_by_progress():
     assert a.xy.shape == (len(a.progress), 2) and len(a.progress) <= 300
     np.testing.assert_array_equal(a.xy, b.xy)
     assert a.progress[0] == 0.0 and a.progress[-1] == 1.0 and np.all(np.diff(a.progress) >= 0)
+
+
+def test_projection_leaves_torch_its_thread_count():
+    """numba's OpenMP layer would set torch's intra-op threads to the core count, behind the caller's back."""
+    import torch
+
+    from embody.analysis.limit_cycles import project_episodes
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        project_episodes([gait_episode(0.37, 1.5, 1.0, seed=3)["joint_angles"]], [500], max_points=100)
+        assert torch.get_num_threads() == 1
+    finally:
+        torch.set_num_threads(before)

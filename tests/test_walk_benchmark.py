@@ -120,6 +120,9 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
     passive, torque = why.split("**torque")
     hip_limit = re.compile(r"\| r \| hip \|.*\| \d+\.\d+, \d+\.\d+ \|")  # τ/c of a servo hip
     assert "`torque_walk_state/seed0`" in torque and hip_limit.search(torque) and not hip_limit.search(passive)
+    # The hung swing of each body: the torque knee folds and unfolds far slower than the passive one.
+    knee = re.compile(r"fold the knee 0.6 rad and unfold it in (\d+\.\d+) s")
+    assert float(knee.search(torque)[1]) > 4 * float(knee.search(passive)[1])
     assert (results / "walking" / "report.md").exists()  # embody analyze ran on both
     # The shaping section names each extra term with the settings its recipe gives it, untrained or not.
     shaping = page.split("## Shaping ablations")[1].split("\n## ")[0]

@@ -56,6 +56,7 @@ def project_episodes(
     Points are taken at an even stride so that at most `max_points` go in (UMAP's cost grows with N); angles are
     z-scored jointly so that no joint dominates. A fixed `random_state` makes the layout reproducible.
     """
+    import torch
     import umap  # imported here: its numba start-up costs seconds and only this function needs it
 
     if not episodes:
@@ -78,7 +79,13 @@ def project_episodes(
         n_jobs=1,  # a fixed random_state forces one thread anyway; saying so silences umap's warning
         compatibility_layout=True,  # the documented 0.5-style layout, stable across umap releases
     )
-    return Projection(reducer.fit_transform(states), progress)
+    # numba's OpenMP layer shares libgomp with torch and sets its thread count to the cores: give torch back its
+    # own, or a training or test process that projects once runs every later update oversubscribed (4x slower).
+    threads = torch.get_num_threads()
+    try:
+        return Projection(reducer.fit_transform(states), progress)
+    finally:
+        torch.set_num_threads(threads)
 
 
 def plot_limit_cycles(panels: Mapping[str, Projection]) -> Figure:
