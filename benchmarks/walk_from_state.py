@@ -46,12 +46,11 @@ from embody.analysis.results import (
     seed_row,
     seed_table,
 )
+from embody.check.diagnostic_sim import diagnostic_simulation
 from embody.check.swing import Swing, hung_swing
-from embody.recipe import load
 from embody.recipe_source import read_raw
 from embody.registry import registry
 from embody.rundir import RunDir
-from embody.sim.simulation import Simulation
 from embody.sweep.benchmark import (
     EVAL_EPISODES,
     analyze,
@@ -165,7 +164,7 @@ def _joint_speeds(args: argparse.Namespace, run: RunDir) -> str:
 def _swing_line(preset: str, sets: tuple[str, ...]) -> str:
     """How long the body's fastest rows take to fold the knee 0.6 rad and unfold it, and to bring the ankle back
     from a 0.1 rad push-off, hung by the pelvis (embody.check.swing): what a swing phase can fit. Once per preset."""
-    sim = Simulation(load(ROOT / preset, ["control.reset_noise=0", "observation={type: state}", *sets]))
+    sim = diagnostic_simulation(ROOT / preset, sets)
 
     def took(swing: Swing | None) -> str:
         return f"{swing.total_s:.2f} s" if swing and swing.total_s else "more than 2 s"

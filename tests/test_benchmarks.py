@@ -58,3 +58,20 @@ def test_landing_stiffness_prints_each_drop_and_a_softer_ground_lands_softer() -
 
     shipped, soft = peaks(), peaks("--set", "terrain.timeconst=0.02", "--set", "terrain.dampratio=1")
     assert 2.9 < shipped[2] < 3.3 and all(s < h for s, h in zip(soft[1:], shipped[1:], strict=True))
+
+
+def test_swing_time_prints_every_joint_and_an_override_reaches_the_servos() -> None:
+    """The diagnostic as a user runs it: the torque knee's out-and-back rows, and a lighter rotor swings faster."""
+    script = str(BENCHMARKS / "diagnostics" / "swing_time.py")
+    recipe = str(BENCHMARKS.parent / "presets" / "state" / "torque_walk.yaml")
+
+    def knee(*sets: str) -> list[float]:
+        out = subprocess.run([sys.executable, script, recipe, *sets], capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stderr
+        rows = [line.split("|")[1:-1] for line in out.stdout.splitlines() if line.startswith("| torque_walk |")]
+        assert [r[1].strip() for r in rows] == ["hip flexion"] * 2 + ["knee flexion"] * 3 + ["ankle plantarflexion"] * 2
+        return [float(r[4]) for r in rows if r[1].strip() == "knee flexion"]
+
+    shipped, light = knee(), knee("--set", "actuators.knee.armature=2")
+    assert shipped == sorted(shipped) and 0.7 < shipped[1] < 0.9  # 0.6 rad out and back
+    assert all(a < 0.7 * s for a, s in zip(light, shipped, strict=True))  # the damper still caps it at τ/c

@@ -15,8 +15,7 @@ import argparse
 from pathlib import Path
 
 from embody.check.articulated_drop import articulated_drops
-from embody.recipe import load
-from embody.sim.simulation import Simulation
+from embody.check.diagnostic_sim import diagnostic_simulation
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = [ROOT / "presets" / "state" / "passive_walk.yaml", ROOT / "presets" / "state" / "torque_walk.yaml"]
@@ -31,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     print("| recipe | drop (mm) | touchdown speed (m/s) | peak 10 ms vGRF (BW) | momentum stopped in 10 ms |")
     print("|---|---|---|---|---|")
     for path in args.recipes:
-        sim = Simulation(load(path, ["control.reset_noise=0", "observation={type: state}", *args.set]))
+        sim = diagnostic_simulation(path, args.set)
         for row in articulated_drops(sim, HEIGHTS):
             share = f"{row.stopped:.2f}" if row.touchdown_speed else "—"
             print(f"| {path.stem} | {row.height * 1e3:.0f} | {row.touchdown_speed:.2f} | {row.peak_bw:.2f} | {share} |")

@@ -11,8 +11,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from embody.check.diagnostic_sim import diagnostic_simulation
 from embody.check.swing import hung_swing
-from embody.recipe import load
 from embody.sim.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -36,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     print("| recipe | joint | angle (rad) | out (s) | out and back (s) | row out (right leg) | row back (right leg) |")
     print("|---|---|---|---|---|---|---|")
     for path in args.recipes:
-        sim = Simulation(load(path, ["control.reset_noise=0", "observation={type: state}", *args.set]))
+        sim = diagnostic_simulation(path, args.set)
         for (mount, direction), angles in JOINTS.items():
             for angle in angles:
                 swing = hung_swing(sim, mount, direction, angle)
