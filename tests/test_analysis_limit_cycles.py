@@ -31,16 +31,25 @@ def test_projection_is_deterministic_subsampled_and_coloured_by_progress():
     assert a.progress[0] == 0.0 and a.progress[-1] == 1.0 and np.all(np.diff(a.progress) >= 0)
 
 
-def test_projection_leaves_torch_its_thread_count():
-    """numba's OpenMP layer would set torch's intra-op threads to the core count, behind the caller's back."""
+def test_projection_leaves_torch_its_thread_count(monkeypatch):
+    """umap's numba layer can set the OpenMP thread count torch shares to the core count (seen once per fresh
+    install, at its first compile); here a fit that does so stands in for it, and torch keeps its one thread."""
     import torch
+    import umap
 
     from embody.analysis.limit_cycles import project_episodes
 
+    fit = umap.UMAP.fit_transform
+
+    def grabbing_fit(self, *args, **kwargs):
+        torch.set_num_threads(2)
+        return fit(self, *args, **kwargs)
+
+    monkeypatch.setattr(umap.UMAP, "fit_transform", grabbing_fit)
     before = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        project_episodes([gait_episode(0.37, 1.5, 1.0, seed=3)["joint_angles"]], [500], max_points=100)
-        assert torch.get_num_threads() == 1
+        projection = project_episodes([gait_episode(0.37, 1.5, 1.0, seed=3)["joint_angles"]], [500], max_points=100)
+        assert torch.get_num_threads() == 1 and projection.xy.shape[1] == 2
     finally:
         torch.set_num_threads(before)

@@ -57,6 +57,20 @@ def project_episodes(
     z-scored jointly so that no joint dominates. A fixed `random_state` makes the layout reproducible.
     """
     import torch
+
+    # Importing umap (after matplotlib) sets the OpenMP thread count that torch shares to the cores: give torch
+    # back its own, or a training or test process that projects once runs every later update oversubscribed
+    # (4-30x slower).
+    threads = torch.get_num_threads()
+    try:
+        return _project(episodes, env_steps, max_points, n_neighbors, random_state)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _project(
+    episodes: Sequence[np.ndarray], env_steps: Sequence[float], max_points: int, n_neighbors: int, random_state: int
+) -> Projection:
     import umap  # imported here: its numba start-up costs seconds and only this function needs it
 
     if not episodes:
@@ -79,13 +93,7 @@ def project_episodes(
         n_jobs=1,  # a fixed random_state forces one thread anyway; saying so silences umap's warning
         compatibility_layout=True,  # the documented 0.5-style layout, stable across umap releases
     )
-    # numba's OpenMP layer shares libgomp with torch and sets its thread count to the cores: give torch back its
-    # own, or a training or test process that projects once runs every later update oversubscribed (4x slower).
-    threads = torch.get_num_threads()
-    try:
-        return Projection(reducer.fit_transform(states), progress)
-    finally:
-        torch.set_num_threads(threads)
+    return Projection(reducer.fit_transform(states), progress)
 
 
 def plot_limit_cycles(panels: Mapping[str, Projection]) -> Figure:
