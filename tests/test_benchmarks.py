@@ -44,15 +44,20 @@ def test_learner_throughput_times_the_precision_auto_picks_and_profiles_a_real_u
     assert ms == sorted(ms, reverse=True) and len(ms) == len({m.group(1) for m in ops}) > 10
 
 
+def _torque_rows(diagnostic: str, *sets: str) -> list[list[str]]:
+    """A benchmarks/diagnostics script as a user runs it on the torque model's state preset: its table's cells."""
+    script = str(BENCHMARKS / "diagnostics" / diagnostic)
+    recipe = str(BENCHMARKS.parent / "presets" / "state" / "torque_walk.yaml")
+    out = subprocess.run([sys.executable, script, recipe, *sets], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    return [line.split("|")[1:-1] for line in out.stdout.splitlines() if line.startswith("| torque_walk |")]
+
+
 def test_landing_stiffness_prints_each_drop_and_a_softer_ground_lands_softer() -> None:
     """The diagnostic as a user runs it, on the shipped ground and on a recipe override of it."""
-    script = str(BENCHMARKS / "diagnostics" / "landing_stiffness.py")
-    recipe = str(BENCHMARKS.parent / "presets" / "state" / "torque_walk.yaml")
 
     def peaks(*sets: str) -> list[float]:
-        out = subprocess.run([sys.executable, script, recipe, *sets], capture_output=True, text=True, timeout=300)
-        assert out.returncode == 0, out.stderr
-        rows = [line.split("|")[1:-1] for line in out.stdout.splitlines() if line.startswith("| torque_walk |")]
+        rows = _torque_rows("landing_stiffness.py", *sets)
         assert [r[1].strip() for r in rows] == ["0", "1", "2", "5", "10", "20", "30"]
         return [float(r[3]) for r in rows]
 
@@ -62,13 +67,9 @@ def test_landing_stiffness_prints_each_drop_and_a_softer_ground_lands_softer() -
 
 def test_swing_time_prints_every_joint_and_an_override_reaches_the_servos() -> None:
     """The diagnostic as a user runs it: the torque knee's out-and-back rows, and a lighter rotor swings faster."""
-    script = str(BENCHMARKS / "diagnostics" / "swing_time.py")
-    recipe = str(BENCHMARKS.parent / "presets" / "state" / "torque_walk.yaml")
 
     def knee(*sets: str) -> list[float]:
-        out = subprocess.run([sys.executable, script, recipe, *sets], capture_output=True, text=True, timeout=300)
-        assert out.returncode == 0, out.stderr
-        rows = [line.split("|")[1:-1] for line in out.stdout.splitlines() if line.startswith("| torque_walk |")]
+        rows = _torque_rows("swing_time.py", *sets)
         assert [r[1].strip() for r in rows] == ["hip flexion"] * 2 + ["knee flexion"] * 3 + ["ankle plantarflexion"] * 2
         return [float(r[4]) for r in rows if r[1].strip() == "knee flexion"]
 

@@ -30,10 +30,10 @@ def _servo_time(angle: float) -> float:
 
 
 def test_the_torque_knee_folds_at_its_servo_rate_and_far_slower_than_the_passive_knee() -> None:
-    torque = hung_swing(simulation("torque_walk", ["control.reset_noise=0"]), "knee", "flexion", 0.6)
+    sim = simulation("torque_walk", ["control.reset_noise=0"])
+    torque = hung_swing(sim, "knee", "flexion", 0.6)
     passive = hung_swing(simulation("passive_walk", ["control.reset_noise=0"]), "knee", "flexion", 0.6)
     assert torque is not None and passive is not None and torque.total_s and passive.total_s
-    sim = simulation("torque_walk", ["control.reset_noise=0"])
     assert sim.composed.actions.rows()[torque.out_action]["knee_r"] == -FLEX  # the flexion level folds it
     assert torque.out_s == pytest.approx(_servo_time(0.6), rel=0.1)  # the rotor and damper, not the leg
     assert torque.total_s > 0.6 and passive.total_s < 0.2 and torque.total_s > 4 * passive.total_s

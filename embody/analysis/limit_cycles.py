@@ -58,9 +58,8 @@ def project_episodes(
     """
     import torch
 
-    # Importing umap (after matplotlib) sets the OpenMP thread count that torch shares to the cores: give torch
-    # back its own, or a training or test process that projects once runs every later update oversubscribed
-    # (4-30x slower).
+    # umap's numba start-up can set the OpenMP thread count that torch shares to the cores: give torch back its
+    # own, or a training or test process that projects once runs every later update oversubscribed (4-30x slower).
     threads = torch.get_num_threads()
     try:
         return _project(episodes, env_steps, max_points, n_neighbors, random_state)

@@ -89,21 +89,20 @@ def hung_swing(
     def turned() -> float:
         return sign * (float(d.qpos[q]) - q0)
 
-    def fastest(start: np.ndarray, done: Callable[[], bool]) -> tuple[int, float] | None:
+    def fastest(start: np.ndarray, done: Callable[[], bool]) -> tuple[int, float, np.ndarray] | None:
+        """The row that reaches `done` soonest from `start`: (action, time, the state it reached)."""
         best = None
         for action in range(len(sim.composed.actions)):
             hanger.load(start)
             t = hanger.drive(action, done, limit_s)
             if t is not None and (best is None or t < best[1]):
-                best = (action, t)
+                best = (action, t, hanger.save())
         return best
 
     out = fastest(hanger.start, lambda: turned() >= angle)
     if out is None:
         return None
-    hanger.load(hanger.start)
-    hanger.drive(out[0], lambda: turned() >= angle, limit_s)
-    back = fastest(hanger.save(), lambda: turned() <= tolerance)
+    back = fastest(out[2], lambda: turned() <= tolerance)
     if back is None:
         return Swing(mount, direction, angle, out[0], out[1], None, None)
     return Swing(mount, direction, angle, out[0], out[1], back[0], out[1] + back[1])

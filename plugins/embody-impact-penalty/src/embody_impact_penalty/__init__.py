@@ -69,7 +69,7 @@ class SupportBalance:
         self.mean: list[float] = []
 
     def __call__(self, state: StepState) -> float:
-        if state.step <= 1 or len(self.mean) != len(state.foot_load):
+        if state.step <= 1 or not self.mean:
             self.mean = list(state.foot_load)
         else:
             self.mean = [m + self.rate * (load - m) for m, load in zip(self.mean, state.foot_load, strict=True)]
