@@ -28,6 +28,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from worktree import copy_worktree
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -95,25 +97,6 @@ BUGS = [
 ]
 
 
-def copy_tree(dest: Path) -> None:
-    """Copy the working tree's tracked and untracked-but-not-ignored files to ``dest``."""
-    listed = (
-        subprocess.run(
-            ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
-            cwd=ROOT,
-            capture_output=True,
-            check=True,
-        )
-        .stdout.decode()
-        .split("\0")
-    )
-    for rel in filter(None, listed):
-        src = ROOT / rel
-        if src.is_file():
-            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dest / rel)
-
-
 def apply(tree: Path, bug: Bug) -> str | None:
     """Apply ``bug`` in ``tree``; an error message if its text is not found exactly once."""
     file = tree / bug.path
@@ -168,7 +151,7 @@ def main() -> int:
     results = []
     with tempfile.TemporaryDirectory(prefix="embody-mutation-") as tmp:
         clean = Path(tmp) / "clean"
-        copy_tree(clean)
+        copy_worktree(clean)
         check_imports_from(clean)
         tests = sorted({t for b in bugs for t in b.tests}) if not args.full else []
         code, secs, tail = run_tests(clean, tests, args.workers)

@@ -21,6 +21,8 @@ import sys
 import time
 from pathlib import Path
 
+from worktree import copy_worktree
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # module → the test files that exercise it (fast ones; none that start the CLI in a subprocess).
@@ -68,22 +70,9 @@ def config(module: str, tests: list[str]) -> str:
     )
 
 
-def copy_tree(dest: Path, module: str, tests: list[str]) -> None:
+def mutmut_tree(dest: Path, module: str, tests: list[str]) -> None:
     """The working tree (tracked and untracked, not ignored) with pyproject's [tool.mutmut] for ``module``."""
-    listed = (
-        subprocess.run(
-            ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
-            cwd=ROOT,
-            capture_output=True,
-            check=True,
-        )
-        .stdout.decode()
-        .split("\0")
-    )
-    for rel in filter(None, listed):
-        if (ROOT / rel).is_file():
-            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / rel, dest / rel)
+    copy_worktree(dest)
     pyproject = (dest / "pyproject.toml").read_text()
     pyproject = pyproject.split("\n# Mutation testing")[0].split("\n[tool.mutmut]")[0]
     (dest / "pyproject.toml").write_text(pyproject.rstrip() + "\n\n" + config(module, tests))
@@ -93,7 +82,7 @@ def run_module(work: Path, module: str) -> dict:
     """mutmut run + results for one module → counts, survivors and seconds."""
     tree = work / re.sub(r"[^A-Za-z0-9]+", "_", module).strip("_")
     shutil.rmtree(tree, ignore_errors=True)
-    copy_tree(tree, module, MODULES[module])
+    mutmut_tree(tree, module, MODULES[module])
     env = {**os.environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
     # The copy's mutants/ must be what the tests import: drop this checkout from PYTHONPATH (mutmut may sit there).
     paths = [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p and Path(p).resolve() != ROOT]
