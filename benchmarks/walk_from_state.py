@@ -143,15 +143,22 @@ def _walls(out: Path) -> dict[str, float]:
     return json.loads(path.read_text()) if path.exists() else {}
 
 
-def _wall_line(walls: dict[str, float], seeds: list[int]) -> str:
-    walking = [walls.get(f"walk:{s}", 0.0) for s in seeds]
+def _wall_line(walls: dict[str, float], walk_rows: list[SeedRow], seeds: list[int]) -> str:
+    """A seed's wall time is its sweeps' minutes here, or its longest run's own training time where that is more:
+    a run resumed from a checkpoint trained before this folder's record would otherwise count only its tail."""
+    trained = {s: max((r.values["train_min"] for r in walk_rows if r.seed == s), default=0.0) for s in seeds}
+    walking = [max(walls.get(f"walk:{s}", 0.0), trained[s]) for s in seeds]
+    early = [s for s in seeds if trained[s] > walls.get(f"walk:{s}", 0.0)]
     total = sum(walls.values())
     per_seed = ", ".join(f"seed {s} {m:.0f} min" for s, m in zip(seeds, walking, strict=True))
     done = "" if len(seeds) >= 3 else " so far"
     verdict = "pass" if sum(walking) <= WALL_BAR_MIN else "MISS"
+    before = ""
+    if early:
+        before = f"; seed {', '.join(map(str, early))} by its runs' own training time, begun before this record"
     return (
         f"Benchmark wall time, summed over every invocation: {total:.0f} min in all; the walking seeds "
-        f"({per_seed}) {sum(walking):.0f} min{done} (bar {WALL_BAR_MIN // 60} h for 3 seeds: {verdict})."
+        f"({per_seed}{before}) {sum(walking):.0f} min{done} (bar {WALL_BAR_MIN // 60} h for 3 seeds: {verdict})."
     )
 
 
@@ -262,7 +269,7 @@ def write_page(
         f"presets/state/ with no override, {cpu_name()}, {os.cpu_count()} cores, {args.jobs} runs at once). "
         f"Greedy evaluation on level ground, {EVAL_EPISODES} episodes per seed.",
         "",
-        _wall_line(walls, args.seeds),
+        _wall_line(walls, rows["walk"], args.seeds),
         "",
         f"Gait labels ({LABEL_RULE}). A hop or a shuffle is not a walking result, whatever its return.",
         "",
@@ -398,7 +405,7 @@ def main(argv: list[str] | None = None) -> int:
         page = write_page(args, rows, walls, why)
         print(page.read_text(), flush=True)
     print(f"benchmark wall time: {(time.perf_counter() - start) / 60:.0f} min this invocation")
-    print(_wall_line(walls, args.seeds))
+    print(_wall_line(walls, rows["walk"], args.seeds))
     return 0
 
 

@@ -7,6 +7,7 @@ The real budget (3 seeds x 100,000 env steps per body) is `python benchmarks/wal
 from __future__ import annotations
 
 import csv
+import json
 import os
 import re
 import subprocess
@@ -133,6 +134,11 @@ def test_the_walking_benchmark_trains_evaluates_and_reports_both_bodies(tmp_path
     sole = yaml.safe_load((ROOT / "presets/ablations/passive_sole_pad.yaml").read_text())["passive"]["sole"]
     soles = page.split("## Compliant soles")[1].split("\n## ")[0]
     assert f"stiffness {sole['stiffness']} N/m" in soles and "No sole-pad seed has finished yet." in soles
-    # Rerunning resumes: both runs are finished, so the sweep skips them and the page is written again.
+    # Rerunning resumes: both runs are finished, so the sweep skips them and the page is written again. A run
+    # whose own record says it trained 50 min (a checkpoint trained before this folder's record) counts 50 min.
+    done = runs / "torque_walk_state" / "seed0" / "DONE"
+    done.write_text(json.dumps({**json.loads(done.read_text()), "train_seconds": 3000.0}))
     again = _small_benchmark(runs, results)
     assert again.returncode == 0 and "finished, skipped" in again.stdout, again.stdout[-2000:]
+    wall = next(line for line in (results / "walking.md").read_text().splitlines() if "Benchmark wall time" in line)
+    assert "(seed 0 50 min; seed 0 by its runs' own training time" in wall and " 50 min so far" in wall
