@@ -59,8 +59,7 @@ def device_lines(device: torch.device) -> list[str]:
             f"device: {p.name}, {p.total_memory / 2**30:.1f} GiB, compute capability {p.major}.{p.minor}, bf16 {bf16}"
         )
     else:
-        bf16 = "native" if auto == "bf16" else "emulated"
-        head = f"device: {cpu_name()} (CPU, torch threads {torch.get_num_threads()}), bf16 {bf16}"
+        head = f"device: {cpu_name()}, CPU, torch threads {torch.get_num_threads()}"
     return [head, f"torch {torch.__version__}; precision auto -> {auto}"]
 
 

@@ -43,7 +43,7 @@ def test_the_cpu_path_times_updates_runs_the_preset_and_projects_from_its_figure
     out = proc.stdout
     assert proc.returncode == 0, out[-3000:] + proc.stderr[-3000:]
     auto = resolve_precision("auto", torch.device("cpu"))
-    assert f"bf16 {'native' if auto == 'bf16' else 'emulated'}" in out and f"precision auto -> {auto}" in out
+    assert f"({'native bf16' if auto == 'bf16' else 'no native bf16: fp32'})" in out and f"auto -> {auto}" in out
     assert "update: tiny DreamerV2, batch 4 × 16" in out
     update = {m[0]: float(m[1]) for m in re.findall(r"^\s*(eager|compiled): ([\d.]+) s per update", out, re.M)}
     assert set(update) == {"eager", "compiled"} and all(v > 0 for v in update.values())

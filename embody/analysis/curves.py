@@ -80,3 +80,44 @@ def plot_losses(losses: Panels) -> Figure:
         ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+def plot_run_curve(title: str, metrics: Mapping[str, np.ndarray], evals: Mapping[str, np.ndarray]) -> Figure:
+    """One run's episode returns, their running mean and its greedy evaluations against env steps.
+
+    ``metrics`` and ``evals`` are metrics.csv and eval.csv by column (``evals`` may be empty)."""
+    steps, returns = metrics["env_step"], metrics["return"]
+    window = max(1, min(10, len(returns)))
+    fig = Figure(figsize=(7, 4), layout="tight")
+    ax = fig.subplots()
+    ax.plot(steps, returns, ".", alpha=0.35, label="episode return")
+    mean = np.convolve(returns, np.ones(window) / window, mode="valid")
+    ax.plot(steps[window - 1 :], mean, label=f"mean of last {window}")
+    if len(evals.get("return", ())):
+        ax.plot(evals["env_step"], evals["return"], "o-", label="greedy evaluation")
+    ax.set(xlabel="env step", ylabel="return", title=title)
+    ax.legend()
+    return fig
+
+
+def plot_runs_beside(
+    title: str, runs: Mapping[str, tuple[Mapping[str, np.ndarray], Mapping[str, np.ndarray]]]
+) -> Figure:
+    """Several runs' learning curves on one axis (e.g. the same body and seed from pixels and from state): per run,
+    its episode returns (faint), their running mean and its greedy evaluations, against env steps.
+
+    ``runs`` maps a label to that run's (metrics.csv, eval.csv) by column; ``evals`` may be empty."""
+    fig = Figure(figsize=(7, 4), layout="tight")
+    ax = fig.subplots()
+    for i, (label, (metrics, evals)) in enumerate(runs.items()):
+        colour = f"C{i}"
+        steps, returns = metrics["env_step"], metrics["return"]
+        window = max(1, min(10, len(returns)))
+        ax.plot(steps, returns, ".", color=colour, alpha=0.25)
+        mean = np.convolve(returns, np.ones(window) / window, mode="valid")
+        ax.plot(steps[window - 1 :], mean, color=colour, label=f"{label}: mean of last {window} episodes")
+        if len(evals.get("return", ())):
+            ax.plot(evals["env_step"], evals["return"], "o--", color=colour, label=f"{label}: greedy evaluation")
+    ax.set(xlabel="env step", ylabel="return", title=title)
+    ax.legend(fontsize=8)
+    return fig

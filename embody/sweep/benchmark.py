@@ -11,6 +11,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from embody.agents.dreamerv2.precision import cpu_has_native_bf16
 from embody.recipe import load
 from embody.rundir import RunDir
 
@@ -58,9 +59,11 @@ def analyze(runs: Sequence[RunDir], out: Path, cwd: Path) -> None:
 
 
 def cpu_name() -> str:
-    """The CPU's model name, as `lscpu` gives it."""
+    """The CPU's model name as /proc/cpuinfo gives it, and whether it multiplies bf16 natively: the figures of a
+    page depend on both, and the model name alone ("AMD EPYC") does not say which precision `auto` trained in."""
     try:
-        model = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if "model name" in line)
-        return model.split(":", 1)[1].strip()
+        line = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if "model name" in line)
+        model = line.split(":", 1)[1].strip()
     except (OSError, StopIteration):
-        return platform.processor() or "unknown CPU"
+        model = platform.processor() or "unknown CPU"
+    return f"{model} ({'native bf16' if cpu_has_native_bf16() else 'no native bf16: fp32'})"
