@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 import pytest
 import torch
-from conftest import PRESETS
+from conftest import PRESETS, sets
 
 from embody.agents.dreamerv2.precision import resolve_precision
 from embody.cli import main
@@ -28,28 +28,19 @@ TINY = [
     "--steps",
     "200",
     "--no-progress",
-    "--set",
-    "control.episode_steps=50",
-    "--set",
-    "train.prefill_episodes=2",
-    "--set",
-    "train.train_ratio=8",
-    "--set",
-    "train.checkpoint_every=100",
-    "--set",
-    "train.eval_every=100",
-    "--set",
-    "train.log_every=50",
-    "--set",
-    "agent.batch_size=4",
-    "--set",
-    "agent.batch_length=20",
-    "--set",
-    "train.torch_threads=1",
-    "--set",
-    "train.replay_capacity=2000",
-    "--set",
-    "agent.compile=false",
+    *sets(
+        "control.episode_steps=50",
+        "train.prefill_episodes=2",
+        "train.train_ratio=8",
+        "train.checkpoint_every=100",
+        "train.eval_every=100",
+        "train.log_every=50",
+        "agent.batch_size=4",
+        "agent.batch_length=20",
+        "train.torch_threads=1",
+        "train.replay_capacity=2000",
+        "agent.compile=false",
+    ),
 ]
 RUN_FILES = ["recipe.resolved.yaml", "meta.json", "metrics.csv", "eval.csv", "learning_curve.png", "DONE"]
 EPISODE_KEYS = {"joint_angles", "angles", "root", "work_abs", "work_pos", "contacts", "reward", "action"}

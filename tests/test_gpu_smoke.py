@@ -15,11 +15,11 @@ from types import SimpleNamespace
 
 import pytest
 import torch
+from conftest import ROOT, sets
 
 from embody.agents.dreamerv2 import compile as seam
 from embody.agents.dreamerv2.precision import resolve_precision
 
-ROOT = Path(__file__).resolve().parents[1]
 # small shapes so the CPU path takes about a minute; the paper's run passes none of these
 SETS = ["agent.batch_size=4", "agent.batch_length=16", "control.episode_steps=50", "train.train_ratio=8"]
 
@@ -36,7 +36,7 @@ def test_the_cpu_path_times_updates_runs_the_preset_and_projects_from_its_figure
         "300",
         "--iters",
         "2",
-        *(a for s in SETS for a in ("--set", s)),
+        *sets(*SETS),
     ]
     env = {**os.environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
     proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)

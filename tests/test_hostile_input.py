@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import PRESETS
+from conftest import PRESETS, sets
 from synthetic_runs import make_run
 
 from embody.cli import main
@@ -30,30 +30,20 @@ TINY_RUN = [
     "--steps",
     "100",
     "--no-progress",
-    "--set",
-    "observation={type: state}",
-    "--set",
-    "control.episode_steps=25",
-    "--set",
-    "train.prefill_episodes=2",
-    "--set",
-    "train.train_ratio=4",
-    "--set",
-    "train.checkpoint_every=60",
-    "--set",
-    "train.eval_every=0",
-    "--set",
-    "train.log_every=50",
-    "--set",
-    "agent.batch_size=4",
-    "--set",
-    "agent.batch_length=10",
-    "--set",
-    "train.torch_threads=1",
-    "--set",
-    "train.replay_capacity=1000",
-    "--set",
-    "agent.compile=false",
+    *sets(
+        "observation={type: state}",
+        "control.episode_steps=25",
+        "train.prefill_episodes=2",
+        "train.train_ratio=4",
+        "train.checkpoint_every=60",
+        "train.eval_every=0",
+        "train.log_every=50",
+        "agent.batch_size=4",
+        "agent.batch_length=10",
+        "train.torch_threads=1",
+        "train.replay_capacity=1000",
+        "agent.compile=false",
+    ),
 ]
 
 

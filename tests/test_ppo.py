@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 import torch
+from conftest import ROOT, sets
 from tensordict import TensorDict
 from torchrl.envs import GymEnv
 from training_script import start_script
@@ -154,17 +155,10 @@ def test_the_ppo_presets_train_the_paper_bodies_through_embody_run(tmp_path: Pat
         "--out",
         str(tmp_path),
         "--no-progress",
-        "--set",
-        "agent.rollout=100",
-        "--set",
-        "control.episode_steps=50",
-        "--set",
-        "train.eval_every=300",
-        "--set",
-        f"observation.type={observation}",
+        *sets("agent.rollout=100", "control.episode_steps=50", "train.eval_every=300"),
+        *sets(f"observation.type={observation}"),
     ]
-    root = Path(__file__).resolve().parents[1]
-    done = subprocess.run(cmd, cwd=root, capture_output=True, text=True, timeout=600)
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "300 env steps, 6 episodes, 3 updates" in done.stdout and "random policy" not in done.stdout
     assert (tmp_path / "ppo_torque_walk" / "seed0" / "DONE").exists()

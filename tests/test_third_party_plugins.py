@@ -21,7 +21,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, sets
 
 PLUGINS = ROOT / "plugins"
 # package -> (component kind, type name, recipe, run name, observable joints per side, actuators)
@@ -43,30 +43,20 @@ TINY = [
     "--steps",
     str(STEPS),
     "--no-progress",
-    "--set",
-    "observation={type: state}",
-    "--set",
-    f"control.episode_steps={EPISODE}",
-    "--set",
-    "train.prefill_episodes=1",
-    "--set",
-    "train.train_ratio=8",
-    "--set",
-    "train.checkpoint_every=300",
-    "--set",
-    "train.eval_every=300",
-    "--set",
-    "train.log_every=100",
-    "--set",
-    "agent.batch_size=4",
-    "--set",
-    "agent.batch_length=20",
-    "--set",
-    "train.torch_threads=1",
-    "--set",
-    "train.replay_capacity=1000",
-    "--set",
-    "agent.compile=false",
+    *sets(
+        "observation={type: state}",
+        f"control.episode_steps={EPISODE}",
+        "train.prefill_episodes=1",
+        "train.train_ratio=8",
+        "train.checkpoint_every=300",
+        "train.eval_every=300",
+        "train.log_every=100",
+        "agent.batch_size=4",
+        "agent.batch_length=20",
+        "train.torch_threads=1",
+        "train.replay_capacity=1000",
+        "agent.compile=false",
+    ),
 ]
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from conftest import ROOT, run_group
+from conftest import ROOT, run_group, sets
 
 SMALL = [
     "--steps",
@@ -28,22 +28,16 @@ SMALL = [
     "--ppo-seeds",
     "--shaping-seeds",
     "--sole-seeds",
-    "--set",
-    "train.train_ratio=8",
-    "--set",
-    "control.episode_steps=50",
-    "--set",
-    "train.prefill_episodes=1",
-    "--set",
-    "agent.batch_size=4",
-    "--set",
-    "agent.batch_length=16",
-    "--set",
-    "train.checkpoint_every=300",
-    "--set",
-    "train.eval_every=300",
-    "--set",
-    "agent.compile=false",
+    *sets(
+        "train.train_ratio=8",
+        "control.episode_steps=50",
+        "train.prefill_episodes=1",
+        "agent.batch_size=4",
+        "agent.batch_length=16",
+        "train.checkpoint_every=300",
+        "train.eval_every=300",
+        "agent.compile=false",
+    ),
 ]
 
 
