@@ -40,7 +40,7 @@ from embody.agents.dreamerv2.synthetic import make_batch
 from embody.envs.torchrl import make_env
 from embody.recipe import load
 from embody.rundir import RunDir
-from embody.sweep.benchmark import benchmark_env, cpu_name
+from embody.sweep.benchmark import benchmark_env, cpu_name, set_flags
 from embody.sweep.grid import plan, planned_steps, read_sweep
 from embody.training.episode import run_episode
 from embody.training.loop import make_agent
@@ -118,7 +118,7 @@ def smoke_run(args: argparse.Namespace, out: Path) -> dict[str, Any]:
     flags = {"--size": args.size, "--device": args.device, "--steps": args.steps, "--out": out}
     overrides = ["train.prefill_episodes=0", *args.set]
     cmd = [sys.executable, "-m", "embody", "run", str(args.recipe), *map(str, sum(flags.items(), ())), "--no-progress"]
-    cmd += [a for s in overrides for a in ("--set", s)]
+    cmd += set_flags(*overrides)
     print("$", " ".join(cmd), flush=True)
     subprocess.run(cmd, cwd=ROOT, check=True, env=benchmark_env())
     name = load(args.recipe, [*args.set]).name

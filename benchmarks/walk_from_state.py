@@ -146,9 +146,10 @@ def _walls(out: Path) -> dict[str, float]:
 def _wall_line(walls: dict[str, float], walk_rows: list[SeedRow], seeds: list[int]) -> str:
     """A seed's wall time is its sweeps' minutes here, or its longest run's own training time where that is more:
     a run resumed from a checkpoint trained before this folder's record would otherwise count only its tail."""
+    swept = {s: walls.get(f"walk:{s}", 0.0) for s in seeds}
     trained = {s: max((r.values["train_min"] for r in walk_rows if r.seed == s), default=0.0) for s in seeds}
-    walking = [max(walls.get(f"walk:{s}", 0.0), trained[s]) for s in seeds]
-    early = [s for s in seeds if trained[s] > walls.get(f"walk:{s}", 0.0)]
+    walking = [max(swept[s], trained[s]) for s in seeds]
+    early = [s for s in seeds if trained[s] > swept[s]]
     total = sum(walls.values())
     per_seed = ", ".join(f"seed {s} {m:.0f} min" for s, m in zip(seeds, walking, strict=True))
     done = "" if len(seeds) >= 3 else " so far"

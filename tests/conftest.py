@@ -32,11 +32,6 @@ def composed(name: str, *overrides: str):
     return build(preset(name, *overrides))
 
 
-def sets(*overrides: str) -> list[str]:
-    """A `--set` flag before each `key=value` recipe override, as `embody run` takes them."""
-    return [arg for override in overrides for arg in ("--set", override)]
-
-
 def run_group(cmd: list[str], timeout: float, **kwargs) -> subprocess.CompletedProcess[str]:
     """subprocess.run in a session of its own: on a timeout the whole process group is killed, so a sweep's
     `embody run` children do not outlive the test and take the cores from the rest of the suite."""

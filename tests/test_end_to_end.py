@@ -15,12 +15,13 @@ import mujoco
 import numpy as np
 import pytest
 import torch
-from conftest import PRESETS, sets
+from conftest import PRESETS
 
 from embody.agents.dreamerv2.precision import resolve_precision
 from embody.cli import main
 from embody.recipe import load
 from embody.sim.simulation import Simulation
+from embody.sweep.benchmark import set_flags
 
 TINY = [
     "--size",
@@ -28,7 +29,7 @@ TINY = [
     "--steps",
     "200",
     "--no-progress",
-    *sets(
+    *set_flags(
         "control.episode_steps=50",
         "train.prefill_episodes=2",
         "train.train_ratio=8",

@@ -15,10 +15,11 @@ from types import SimpleNamespace
 
 import pytest
 import torch
-from conftest import ROOT, sets
+from conftest import ROOT
 
 from embody.agents.dreamerv2 import compile as seam
 from embody.agents.dreamerv2.precision import resolve_precision
+from embody.sweep.benchmark import set_flags
 
 # small shapes so the CPU path takes about a minute; the paper's run passes none of these
 SETS = ["agent.batch_size=4", "agent.batch_length=16", "control.episode_steps=50", "train.train_ratio=8"]
@@ -36,7 +37,7 @@ def test_the_cpu_path_times_updates_runs_the_preset_and_projects_from_its_figure
         "300",
         "--iters",
         "2",
-        *sets(*SETS),
+        *set_flags(*SETS),
     ]
     env = {**os.environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
     proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)

@@ -15,11 +15,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import PRESETS, sets
+from conftest import PRESETS
 from synthetic_runs import make_run
 
 from embody.cli import main
 from embody.errors import RunError
+from embody.sweep.benchmark import set_flags
 from embody.training.checkpoint import checkpoint_dirs, load_checkpoint, save_checkpoint
 from embody.training.replay import Replay
 
@@ -30,7 +31,7 @@ TINY_RUN = [
     "--steps",
     "100",
     "--no-progress",
-    *sets(
+    *set_flags(
         "observation={type: state}",
         "control.episode_steps=25",
         "train.prefill_episodes=2",

@@ -12,13 +12,14 @@ from pathlib import Path
 
 import pytest
 import torch
-from conftest import ROOT, sets
+from conftest import ROOT
 from tensordict import TensorDict
 from torchrl.envs import GymEnv
 from training_script import start_script
 
 from embody.agents.ppo.agent import PPOAgent, transitions
 from embody.agents.ppo.config import PPOConfig
+from embody.sweep.benchmark import set_flags
 from embody.training.replay import Replay
 
 SCRIPT = """
@@ -155,8 +156,9 @@ def test_the_ppo_presets_train_the_paper_bodies_through_embody_run(tmp_path: Pat
         "--out",
         str(tmp_path),
         "--no-progress",
-        *sets("agent.rollout=100", "control.episode_steps=50", "train.eval_every=300"),
-        *sets(f"observation.type={observation}"),
+        *set_flags(
+            "agent.rollout=100", "control.episode_steps=50", "train.eval_every=300", f"observation.type={observation}"
+        ),
     ]
     done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]

@@ -21,7 +21,9 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT, sets
+from conftest import ROOT
+
+from embody.sweep.benchmark import set_flags
 
 PLUGINS = ROOT / "plugins"
 # package -> (component kind, type name, recipe, run name, observable joints per side, actuators)
@@ -43,7 +45,7 @@ TINY = [
     "--steps",
     str(STEPS),
     "--no-progress",
-    *sets(
+    *set_flags(
         "observation={type: state}",
         f"control.episode_steps={EPISODE}",
         "train.prefill_episodes=1",

@@ -16,7 +16,9 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from conftest import ROOT, run_group, sets
+from conftest import ROOT, run_group
+
+from embody.sweep.benchmark import set_flags
 
 SMALL = [
     "--steps",
@@ -28,7 +30,7 @@ SMALL = [
     "--ppo-seeds",
     "--shaping-seeds",
     "--sole-seeds",
-    *sets(
+    *set_flags(
         "train.train_ratio=8",
         "control.episode_steps=50",
         "train.prefill_episodes=1",

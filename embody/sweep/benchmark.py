@@ -24,13 +24,18 @@ def benchmark_env() -> dict[str, str]:
     return {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "OMP_NUM_THREADS": "1"}
 
 
+def set_flags(*overrides: str) -> list[str]:
+    """A `--set` flag before each `key=value` recipe override, as `embody run` and `embody sweep` take them."""
+    return [arg for override in overrides for arg in ("--set", override)]
+
+
 def sweep_command(
     presets: Sequence[Path], seed: int, steps: int, jobs: int, out: Path, overrides: Sequence[str] = ()
 ) -> list[str]:
     """One `embody sweep` of ``presets`` for one seed; ``overrides`` are `--set`s (tests only)."""
     flags = {"--seeds": seed, "--steps": steps, "--jobs": jobs, "--out": out}
-    extra = [a for s in overrides for a in ("--set", s)]
-    return [sys.executable, "-m", "embody", "sweep", *map(str, presets), *map(str, sum(flags.items(), ())), *extra]
+    head = [sys.executable, "-m", "embody", "sweep", *map(str, presets), *map(str, sum(flags.items(), ()))]
+    return [*head, *set_flags(*overrides)]
 
 
 def preset_run(out: Path, preset: Path, seed: int, overrides: Sequence[str] = ()) -> RunDir:
